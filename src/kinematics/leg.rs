@@ -1,0 +1,230 @@
+//! 6-DoF leg inverse kinematics: closed-form seed from Paden–Kahan subproblems, Newton polish.
+//!
+//! Leg layout (checked when the model loads, see [`LegIk::new`]): hip yaw, hip roll, hip pitch,
+//! knee, ankle pitch, ankle roll; hip roll and pitch axes meet in the hip centre H, ankle pitch
+//! and roll axes meet in the ankle centre A, hip pitch, knee and ankle pitch are parallel. The hip
+//! yaw axis may miss H (Wolfgang's is 23 mm behind it): the yaw angle is then found by a short
+//! fixed-point iteration. Target: the sole frame's pose in the base frame (m, rad).
+//!
+//! RT contract: allocation-free, bounded work (at most [`YAW_ITERATIONS`] closed-form passes plus
+//! [`NEWTON_STEPS`] damped Newton steps), never panics, always returns joint
+//! angles within limits; unreachable targets get the closest solution found and `reachable = false`.
+
+use nalgebra::{Isometry3, Point3, Vector3};
+
+use super::chain::{Chain, rotation_error};
+use super::refine::{Linearization, refine};
+use super::subproblems::{rotation_for_distance, rotation_onto, two_axis_rotation};
+use super::{IkSolution, REACH_TOLERANCE};
+
+/// Closed-form passes used to settle an offset hip-yaw axis.
+pub const YAW_ITERATIONS: usize = 6;
+/// Most Newton steps after the closed-form seed.
+pub const NEWTON_STEPS: usize = 8;
+/// Largest accepted distance between axes that must intersect, m.
+const MAX_AXIS_GAP_M: f64 = 0.002;
+/// Largest accepted misalignment of axes that must be parallel or perpendicular, rad.
+const MAX_AXIS_SKEW_RAD: f64 = 0.02;
+
+/// Why a chain is not a leg this solver handles.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum LegShapeError {
+    /// Hip pitch, knee and ankle pitch axes are not parallel (angle between them, rad).
+    PitchAxesNotParallel(f64),
+    /// The two axes (0-based joint indices) do not meet: closest distance in m.
+    AxesDoNotMeet(usize, usize, f64),
+    /// The two axes (0-based joint indices) are parallel where they must not be.
+    AxesParallel(usize, usize),
+}
+
+impl core::fmt::Display for LegShapeError {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        match self {
+            LegShapeError::PitchAxesNotParallel(a) => write!(
+                f,
+                "hip pitch, knee and ankle pitch axes must be parallel, but differ by {:.2}°",
+                a.to_degrees()
+            ),
+            LegShapeError::AxesDoNotMeet(i, k, d) => write!(
+                f,
+                "axes of leg joints {} and {} must intersect, but pass {:.1} mm apart",
+                i + 1,
+                k + 1,
+                d * 1e3
+            ),
+            LegShapeError::AxesParallel(i, k) => {
+                write!(f, "axes of leg joints {} and {} must not be parallel", i + 1, k + 1)
+            }
+        }
+    }
+}
+
+/// Closest points between two lines; returns (midpoint, distance).
+fn line_meeting(p1: &Vector3<f64>, d1: &Vector3<f64>, p2: &Vector3<f64>, d2: &Vector3<f64>) -> (Vector3<f64>, f64) {
+    let w = p1 - p2;
+    let (a, b, c, d, e) = (d1.dot(d1), d1.dot(d2), d2.dot(d2), d1.dot(&w), d2.dot(&w));
+    let den = a * c - b * b;
+    if den.abs() < 1e-12 {
+        return (*p1, d1.cross(&w).norm() / a.sqrt());
+    }
+    let s = (b * e - c * d) / den;
+    let t = (a * e - b * d) / den;
+    let q1 = p1 + d1 * s;
+    let q2 = p2 + d2 * t;
+    ((q1 + q2) * 0.5, (q1 - q2).norm())
+}
+
+fn angle_between(a: &Vector3<f64>, b: &Vector3<f64>) -> f64 {
+    a.cross(b).norm().atan2(a.dot(b).abs())
+}
+
+/// A leg solver for one leg, built once from the model.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LegIk {
+    chain: Chain<6>,
+    /// Hip centre H in the base frame at q = 0.
+    hip_center: Vector3<f64>,
+    /// Ankle centre A in the base frame at q = 0.
+    ankle_center: Vector3<f64>,
+}
+
+impl LegIk {
+    /// Checks the leg layout and precomputes the hip and ankle centres.
+    pub fn new(chain: Chain<6>) -> Result<LegIk, LegShapeError> {
+        let s = &chain.screws;
+        for (i, k) in [(2, 3), (2, 4)] {
+            let a = angle_between(&s[i].axis, &s[k].axis);
+            if a > MAX_AXIS_SKEW_RAD {
+                return Err(LegShapeError::PitchAxesNotParallel(a));
+            }
+        }
+        for (i, k) in [(0, 1), (1, 2), (4, 5)] {
+            if angle_between(&s[i].axis, &s[k].axis) < 0.2 {
+                return Err(LegShapeError::AxesParallel(i, k));
+            }
+        }
+        let (hip_center, hip_gap) = line_meeting(&s[1].point, &s[1].axis, &s[2].point, &s[2].axis);
+        if hip_gap > MAX_AXIS_GAP_M {
+            return Err(LegShapeError::AxesDoNotMeet(1, 2, hip_gap));
+        }
+        let (ankle_center, ankle_gap) = line_meeting(&s[4].point, &s[4].axis, &s[5].point, &s[5].axis);
+        if ankle_gap > MAX_AXIS_GAP_M {
+            return Err(LegShapeError::AxesDoNotMeet(4, 5, ankle_gap));
+        }
+        Ok(LegIk { chain, hip_center, ankle_center })
+    }
+
+    /// The exact chain (for forward kinematics).
+    pub fn chain(&self) -> &Chain<6> {
+        &self.chain
+    }
+
+    /// Sole pose in the base frame for joint angles `q_rad`.
+    pub fn forward(&self, q_rad: &[f64; 6]) -> Isometry3<f64> {
+        self.chain.forward(q_rad)
+    }
+
+    /// Joint angles that put the sole frame at `target` (base frame).
+    pub fn solve(&self, target: &Isometry3<f64>) -> IkSolution<6> {
+        let finite = target.translation.vector.iter().all(|v| v.is_finite())
+            && target.rotation.coords.iter().all(|v| v.is_finite());
+        if !finite {
+            return IkSolution::unreachable(self.chain.clamp(&[0.0; 6]));
+        }
+        let seed = self.closed_form(target);
+        let q = refine(&self.chain, seed, REACH_TOLERANCE * 1e-3, NEWTON_STEPS, |q| self.linearize(q, target));
+        IkSolution::evaluate(q, &self.chain.forward(&q), target)
+    }
+
+    /// Residual (position, rotation vector) and geometric Jacobian at `q`.
+    fn linearize(&self, q: &[f64; 6], target: &Isometry3<f64>) -> Linearization<6, 6> {
+        let st = self.chain.state(q);
+        let p = st.tip.translation.vector;
+        let dp = target.translation.vector - p;
+        let dr = rotation_error(&target.rotation, &st.tip.rotation);
+        let mut jac = [[0.0; 6]; 6];
+        for (c, (axis, point)) in st.axes.iter().zip(&st.points).enumerate() {
+            let lin = axis.cross(&(p - point));
+            for r in 0..3 {
+                jac[r][c] = lin[r];
+                jac[r + 3][c] = axis[r];
+            }
+        }
+        ([dp.x, dp.y, dp.z, dr.x, dr.y, dr.z], jac)
+    }
+
+    /// Closed-form solution for the ideal geometry, iterating on an offset hip-yaw axis.
+    fn closed_form(&self, target: &Isometry3<f64>) -> [f64; 6] {
+        let s = &self.chain.screws;
+        // g = e1·…·e6 with g = target · home⁻¹ (product-of-exponentials form).
+        let g = target * self.chain.home.inverse();
+        let ankle_target = g.transform_point(&Point3::from(self.ankle_center)).coords;
+        let mut yaw = rotation_onto(&s[0].axis, &(self.chain.home.rotation * Vector3::x()), &(target.rotation * Vector3::x()));
+        yaw = s[0].clamp(yaw);
+        let mut best = [0.0; 6];
+        for _ in 0..YAW_ITERATIONS {
+            let hip = s[0].motion(yaw).transform_point(&Point3::from(self.hip_center)).coords;
+            let q = self.solve_given_yaw(&g, yaw, &hip, &ankle_target);
+            let settled = (q[0] - yaw).abs() < 1e-13;
+            best = q;
+            yaw = q[0];
+            if settled {
+                break;
+            }
+        }
+        best
+    }
+
+    /// Knee, ankle, then hip from the current hip-yaw estimate; the returned yaw is the one the
+    /// hip orientation implies (equal to `yaw` once settled).
+    fn solve_given_yaw(&self, g: &Isometry3<f64>, yaw: f64, hip: &Vector3<f64>, ankle_target: &Vector3<f64>) -> [f64; 6] {
+        let s = &self.chain.screws;
+        let (h, a) = (self.hip_center, self.ankle_center);
+        // Knee: |e4·A − H| = |A_target − e1·H|.
+        let reach = (ankle_target - hip).norm();
+        let knee = rotation_for_distance(&s[3].axis, &s[3].point, &a, &h, reach);
+        let mut best = [0.0; 6];
+        let mut best_cost = f64::INFINITY;
+        for knee_angle in [knee.plus_rad, knee.minus_rad] {
+            let knee_angle = wrap_near(knee_angle, s[3].mid_rad());
+            // Ankle: e5·e6·(g⁻¹·e1·H) = e4⁻¹·H, both axes through A.
+            let x = g.inverse_transform_point(&Point3::from(*hip)).coords - a;
+            let y = s[3].motion(-knee_angle).transform_point(&Point3::from(h)).coords - a;
+            let ankle = two_axis_rotation(&s[4].axis, &s[5].axis, &x, &y);
+            for (ap, ar) in ankle.solutions {
+                // Hip: R1·R2·R3 = R(g · (e4·e5·e6)⁻¹); R3 fixes its own axis.
+                let lower = s[3].motion(knee_angle) * s[4].motion(ap) * s[5].motion(ar);
+                let hip_rot = (g * lower.inverse()).rotation;
+                let hip_sol = two_axis_rotation(&s[0].axis, &s[1].axis, &s[2].axis, &(hip_rot * s[2].axis));
+                for (hy, hr) in hip_sol.solutions {
+                    let upper = s[0].motion(hy) * s[1].motion(hr);
+                    let rest = upper.rotation.inverse() * hip_rot;
+                    let probe = s[2].axis.cross(&s[1].axis).normalize();
+                    let hp = rotation_onto(&s[2].axis, &probe, &(rest * probe));
+                    let q = [
+                        wrap_near(hy, yaw),
+                        wrap_near(hr, s[1].mid_rad()),
+                        wrap_near(hp, s[2].mid_rad()),
+                        knee_angle,
+                        wrap_near(ap, s[4].mid_rad()),
+                        wrap_near(ar, s[5].mid_rad()),
+                    ];
+                    let cost = 1e3 * self.chain.violation(&q)
+                        + q.iter().zip(s).map(|(v, sc)| (v - sc.mid_rad()).abs()).sum::<f64>() * 1e-3
+                        + (q[0] - yaw).abs();
+                    if cost < best_cost {
+                        best_cost = cost;
+                        best = q;
+                    }
+                }
+            }
+        }
+        best
+    }
+}
+
+/// `angle` shifted by whole turns to lie within π of `center`.
+pub(crate) fn wrap_near(angle: f64, center: f64) -> f64 {
+    let tau = core::f64::consts::TAU;
+    angle - ((angle - center) / tau).round() * tau
+}

@@ -1,0 +1,120 @@
+//! Damped Newton refinement of a closed-form seed on the exact chain.
+//!
+//! The closed-form limb solvers are exact for ideal geometry (intersecting hip, ankle and shoulder
+//! axes); real models deviate by fractions of a millimetre or, like Wolfgang's hip yaw, by a few
+//! centimetres. A few damped least-squares steps on the exact chain remove the rest. Iterations
+//! are bounded (the caller's step limit × the damping ladder), every step stays within joint limits,
+//! and a step is only taken if it lowers the residual, so the result is never worse than the seed.
+//!
+//! RT contract: fixed-size arrays only, allocation-free, never panics, deterministic.
+
+use super::chain::Chain;
+
+/// Damping factors tried in turn until one lowers the residual.
+const DAMPING_LADDER: [f64; 4] = [1e-9, 1e-4, 1e-2, 1e-1];
+
+/// A residual `target − current` of `M` scalars and its Jacobian `∂current/∂q` (M × N).
+pub type Linearization<const N: usize, const M: usize> = ([f64; M], [[f64; N]; M]);
+
+fn norm_sq<const M: usize>(r: &[f64; M]) -> f64 {
+    r.iter().map(|v| v * v).sum()
+}
+
+/// Solves `A x = b` for a small dense system by Gaussian elimination with partial pivoting.
+/// Returns `None` if `A` is singular to working precision.
+fn solve_linear<const N: usize>(mut a: [[f64; N]; N], mut b: [f64; N]) -> Option<[f64; N]> {
+    for col in 0..N {
+        let pivot = (col..N).max_by(|&i, &k| a[i][col].abs().total_cmp(&a[k][col].abs()))?;
+        if a[pivot][col].abs() < 1e-300 {
+            return None;
+        }
+        a.swap(col, pivot);
+        b.swap(col, pivot);
+        for row in col + 1..N {
+            let f = a[row][col] / a[col][col];
+            for k in col..N {
+                a[row][k] -= f * a[col][k];
+            }
+            b[row] -= f * b[col];
+        }
+    }
+    let mut x = [0.0; N];
+    for row in (0..N).rev() {
+        let mut s = b[row];
+        for k in row + 1..N {
+            s -= a[row][k] * x[k];
+        }
+        x[row] = s / a[row][row];
+    }
+    x.iter().all(|v| v.is_finite()).then_some(x)
+}
+
+/// One damped least-squares step: `(JᵀJ + λ²I) Δq = Jᵀ r`.
+fn damped_step<const N: usize, const M: usize>(j: &[[f64; N]; M], r: &[f64; M], lambda: f64) -> Option<[f64; N]> {
+    let mut a = [[0.0; N]; N];
+    let mut b = [0.0; N];
+    for (row, &ri) in j.iter().zip(r) {
+        for c in 0..N {
+            b[c] += row[c] * ri;
+            for k in 0..N {
+                a[c][k] += row[c] * row[k];
+            }
+        }
+    }
+    for (c, a_row) in a.iter_mut().enumerate() {
+        a_row[c] += lambda * lambda;
+    }
+    solve_linear(a, b)
+}
+
+/// Refines `q` so that the residual of `linearize` approaches zero, within `chain`'s limits.
+/// Stops when the residual norm falls below `tolerance`, after `max_iterations` steps, or when no
+/// damped step improves it.
+pub fn refine<const N: usize, const M: usize>(
+    chain: &Chain<N>,
+    seed: [f64; N],
+    tolerance: f64,
+    max_iterations: usize,
+    linearize: impl Fn(&[f64; N]) -> Linearization<N, M>,
+) -> [f64; N] {
+    let mut q = chain.clamp(&seed);
+    let (mut r, mut j) = linearize(&q);
+    let mut cost = norm_sq(&r);
+    for _ in 0..max_iterations {
+        if !(cost >= tolerance * tolerance) {
+            break;
+        }
+        let mut improved = false;
+        for lambda in DAMPING_LADDER {
+            let Some(dq) = damped_step(&j, &r, lambda) else { continue };
+            let mut candidate = q;
+            for (c, d) in candidate.iter_mut().zip(dq) {
+                *c += d;
+            }
+            let candidate = chain.clamp(&candidate);
+            let (r2, j2) = linearize(&candidate);
+            let c2 = norm_sq(&r2);
+            if c2 < cost {
+                (q, r, j, cost) = (candidate, r2, j2, c2);
+                improved = true;
+                break;
+            }
+        }
+        if !improved {
+            break;
+        }
+    }
+    q
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn gaussian_elimination_solves_and_detects_singular() {
+        let x = solve_linear([[2.0, 1.0], [1.0, 3.0]], [3.0, 5.0]).unwrap();
+        assert!((x[0] - 0.8).abs() < 1e-12 && (x[1] - 1.4).abs() < 1e-12);
+        assert!(solve_linear([[1.0, 2.0], [2.0, 4.0]], [1.0, 2.0]).is_none());
+    }
+}

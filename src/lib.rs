@@ -1,0 +1,16 @@
+//! upright: stand-up motions for humanoid robots.
+//!
+//! Cartesian quintic-spline stand-up motions (Stelter et al., ICAR 2021), stabilized by PD
+//! control on the trunk's fused pitch and roll, turned into joint goals by allocation-free
+//! inverse kinematics. Layers, from the bottom: math ([`spline`], [`orientation`], [`pd`],
+//! [`pose`]), robot ([`joints`], [`model`], [`kinematics`]), behaviour ([`motion`],
+//! [`stabilizer`], [`engine`]).
+
+pub mod joints;
+pub mod kinematics;
+pub mod model;
+pub mod orientation;
+pub mod pd;
+pub mod pose;
+pub mod problems;
+pub mod spline;
