@@ -7,10 +7,13 @@
 //! [`stabilizer`], [`engine`]).
 
 pub mod joints;
+pub mod engine;
 pub mod kinematics;
 pub mod model;
+pub mod motion;
 pub mod orientation;
 pub mod pd;
 pub mod pose;
 pub mod problems;
 pub mod spline;
+pub mod stabilizer;

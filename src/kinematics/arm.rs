@@ -66,6 +66,16 @@ impl ArmIk {
     /// Joint angles putting the hand at `target`'s position; its orientation picks between the
     /// candidate solutions. `reachable` and the errors refer to the position only.
     pub fn solve(&self, target: &Isometry3<f64>) -> IkSolution<3> {
+        self.solve_inner(target, None)
+    }
+
+    /// Like [`ArmIk::solve`], preferring the candidate nearest `reference` (e.g. the previous
+    /// goals, for continuity) over orientation.
+    pub fn solve_near(&self, target: &Isometry3<f64>, reference: &[f64; 3]) -> IkSolution<3> {
+        self.solve_inner(target, Some(reference))
+    }
+
+    fn solve_inner(&self, target: &Isometry3<f64>, reference: Option<&[f64; 3]>) -> IkSolution<3> {
         let goal = target.translation.vector;
         if !goal.iter().all(|v| v.is_finite()) {
             return IkSolution::unreachable(self.chain.clamp(&[0.0; 3]));
@@ -74,7 +84,7 @@ impl ArmIk {
         // at a singularity (bounded: 4 + 27 refinements at most).
         let grid = (0..27).map(|i| self.grid_seed(i));
         let mut best: Option<IkSolution<3>> = None;
-        for seed in self.closed_form(target).into_iter().chain(grid) {
+        for seed in self.closed_form(target, reference).into_iter().chain(grid) {
             let q = refine(&self.chain, seed, REACH_TOLERANCE * 1e-3, NEWTON_STEPS, |q| self.linearize(q, &goal));
             let mut sol = IkSolution::evaluate(q, &self.chain.forward(&q), target);
             sol.reachable = sol.position_error_m <= REACH_TOLERANCE;
@@ -103,8 +113,9 @@ impl ArmIk {
         ([dp.x, dp.y, dp.z], jac)
     }
 
-    /// The closed-form candidates, best first (within limits, then closest in orientation).
-    fn closed_form(&self, target: &Isometry3<f64>) -> [[f64; 3]; 4] {
+    /// The closed-form candidates, best first (within limits, then nearest `reference`, then
+    /// closest in orientation).
+    fn closed_form(&self, target: &Isometry3<f64>, reference: Option<&[f64; 3]>) -> [[f64; 3]; 4] {
         let goal = target.translation.vector;
         let mut candidates = [([0.0; 3], f64::INFINITY); 4];
         for (i, slot) in candidates.iter_mut().enumerate() {
@@ -119,7 +130,8 @@ impl ArmIk {
             let tip = self.chain.forward(&q);
             let position_gap = (tip.translation.vector - goal).norm();
             let orientation_gap = (target.rotation * tip.rotation.inverse()).angle();
-            *slot = (q, 1e3 * self.chain.violation(&q) + 10.0 * position_gap + orientation_gap);
+            let continuity = reference.map_or(0.0, |r| q.iter().zip(r).map(|(a, b)| (a - b).abs()).sum());
+            *slot = (q, 1e3 * self.chain.violation(&q) + 10.0 * position_gap + orientation_gap + 10.0 * continuity);
         }
         candidates.sort_by(|a, b| a.1.total_cmp(&b.1));
         candidates.map(|(q, _)| q)

@@ -124,14 +124,22 @@ impl LegIk {
         self.chain.forward(q_rad)
     }
 
-    /// Joint angles that put the sole frame at `target` (base frame).
+    /// Joint angles that put the sole frame at `target` (base frame); among equivalent solutions
+    /// the one nearest the middle of the joint ranges.
     pub fn solve(&self, target: &Isometry3<f64>) -> IkSolution<6> {
+        let mid = self.chain.screws.map(|s| s.mid_rad());
+        self.solve_near(target, &mid)
+    }
+
+    /// Like [`LegIk::solve`], choosing among equivalent solutions (knee bent either way, hip
+    /// flipped) the one nearest `reference` (e.g. the previous goals, for continuity).
+    pub fn solve_near(&self, target: &Isometry3<f64>, reference: &[f64; 6]) -> IkSolution<6> {
         let finite = target.translation.vector.iter().all(|v| v.is_finite())
             && target.rotation.coords.iter().all(|v| v.is_finite());
         if !finite {
             return IkSolution::unreachable(self.chain.clamp(&[0.0; 6]));
         }
-        let seed = self.closed_form(target);
+        let seed = self.closed_form(target, reference);
         let q = refine(&self.chain, seed, REACH_TOLERANCE * 1e-3, NEWTON_STEPS, |q| self.linearize(q, target));
         IkSolution::evaluate(q, &self.chain.forward(&q), target)
     }
@@ -154,7 +162,7 @@ impl LegIk {
     }
 
     /// Closed-form solution for the ideal geometry, iterating on an offset hip-yaw axis.
-    fn closed_form(&self, target: &Isometry3<f64>) -> [f64; 6] {
+    fn closed_form(&self, target: &Isometry3<f64>, reference: &[f64; 6]) -> [f64; 6] {
         let s = &self.chain.screws;
         // g = e1·…·e6 with g = target · home⁻¹ (product-of-exponentials form).
         let g = target * self.chain.home.inverse();
@@ -164,7 +172,7 @@ impl LegIk {
         let mut best = [0.0; 6];
         for _ in 0..YAW_ITERATIONS {
             let hip = s[0].motion(yaw).transform_point(&Point3::from(self.hip_center)).coords;
-            let q = self.solve_given_yaw(&g, yaw, &hip, &ankle_target);
+            let q = self.solve_given_yaw(&g, yaw, &hip, &ankle_target, reference);
             let settled = (q[0] - yaw).abs() < 1e-13;
             best = q;
             yaw = q[0];
@@ -177,7 +185,14 @@ impl LegIk {
 
     /// Knee, ankle, then hip from the current hip-yaw estimate; the returned yaw is the one the
     /// hip orientation implies (equal to `yaw` once settled).
-    fn solve_given_yaw(&self, g: &Isometry3<f64>, yaw: f64, hip: &Vector3<f64>, ankle_target: &Vector3<f64>) -> [f64; 6] {
+    fn solve_given_yaw(
+        &self,
+        g: &Isometry3<f64>,
+        yaw: f64,
+        hip: &Vector3<f64>,
+        ankle_target: &Vector3<f64>,
+        reference: &[f64; 6],
+    ) -> [f64; 6] {
         let s = &self.chain.screws;
         let (h, a) = (self.hip_center, self.ankle_center);
         // Knee: |e4·A − H| = |A_target − e1·H|.
@@ -186,7 +201,7 @@ impl LegIk {
         let mut best = [0.0; 6];
         let mut best_cost = f64::INFINITY;
         for knee_angle in [knee.plus_rad, knee.minus_rad] {
-            let knee_angle = wrap_near(knee_angle, s[3].mid_rad());
+            let knee_angle = wrap_near(knee_angle, reference[3]);
             // Ankle: e5·e6·(g⁻¹·e1·H) = e4⁻¹·H, both axes through A.
             let x = g.inverse_transform_point(&Point3::from(*hip)).coords - a;
             let y = s[3].motion(-knee_angle).transform_point(&Point3::from(h)).coords - a;
@@ -203,14 +218,14 @@ impl LegIk {
                     let hp = rotation_onto(&s[2].axis, &probe, &(rest * probe));
                     let q = [
                         wrap_near(hy, yaw),
-                        wrap_near(hr, s[1].mid_rad()),
-                        wrap_near(hp, s[2].mid_rad()),
+                        wrap_near(hr, reference[1]),
+                        wrap_near(hp, reference[2]),
                         knee_angle,
-                        wrap_near(ap, s[4].mid_rad()),
-                        wrap_near(ar, s[5].mid_rad()),
+                        wrap_near(ap, reference[4]),
+                        wrap_near(ar, reference[5]),
                     ];
                     let cost = 1e3 * self.chain.violation(&q)
-                        + q.iter().zip(s).map(|(v, sc)| (v - sc.mid_rad()).abs()).sum::<f64>() * 1e-3
+                        + q.iter().zip(reference).map(|(v, r)| (v - r).abs()).sum::<f64>()
                         + (q[0] - yaw).abs();
                     if cost < best_cost {
                         best_cost = cost;

@@ -1,0 +1,468 @@
+//! The per-tick pipeline and state machine: measured joints + IMU in, 20 joint goals out.
+//!
+//! Pipeline while a motion runs: spline targets at t → stabilizer (stabilized phases only) →
+//! leg and arm IK → head goals → limits. States: holding, standing up (which motion, which
+//! phase), standing, sitting down, limp. Commands are checked against the current state when
+//! given ([`Engine::command`]) and take effect at the next tick, which plans the motion from the
+//! robot's *measured* pose. The engine picks front/back/side from the IMU for `StandUp(Auto)`.
+//!
+//! Frames and units: joint angles in rad (URDF convention); the IMU orientation is the IMU frame
+//! in the world (z up); angular velocity in rad/s in the IMU frame; time in ns of any monotonic
+//! clock.
+//!
+//! RT contract: [`Engine::tick`] and [`Engine::command`] are pure (no IO, no clock), allocate
+//! nothing, take no locks and never panic. Goals are always finite and within joint limits; a
+//! non-finite input freezes the goals and is reported in [`Output::input_fault`].
+
+use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
+
+use crate::joints::{JointArray, Limb, Role};
+use crate::kinematics::{IkSolution, Kinematics, gather, scatter};
+use crate::model::{JointLimits, RobotModel};
+use crate::motion::{Motion, MotionParams, MotionPlan, StartPose};
+use crate::orientation::FusedAngles;
+use crate::pose::Pose6;
+use crate::spline::SplineError;
+use crate::stabilizer::{Stabilizer, StabilizerTerms};
+
+/// Fused pitch or roll beyond which the robot counts as lying, rad (45°, as bitbots' HCM).
+pub const LYING_THRESHOLD_RAD: f64 = core::f64::consts::FRAC_PI_4;
+/// Leg IK error above which a tick counts as unreachable, m.
+pub const LEG_REACH_TOLERANCE_M: f64 = 0.002;
+/// Arm IK error above which a tick counts as unreachable, m (arms are best effort).
+pub const ARM_REACH_TOLERANCE_M: f64 = 0.02;
+
+/// Measurements for one tick.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Input {
+    /// Monotonic time, ns.
+    pub t_ns: u64,
+    /// Measured joint angles, rad.
+    pub joints_rad: JointArray<f64>,
+    /// IMU frame orientation in the world.
+    pub imu_orientation: UnitQuaternion<f64>,
+    /// IMU angular velocity in the IMU frame, rad/s.
+    pub imu_angular_velocity_rad_s: Vector3<f64>,
+}
+
+/// Which way to stand up.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[repr(u8)]
+pub enum Direction {
+    /// Pick from the IMU.
+    Auto = 0,
+    /// Lying on the belly.
+    Front,
+    /// Lying on the back.
+    Back,
+    /// Lying on the left side.
+    Left,
+    /// Lying on the right side.
+    Right,
+}
+
+/// A request to the engine.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Command {
+    /// Stand up from the ground.
+    StandUp(Direction),
+    /// Sit down into the squat.
+    SitDown,
+    /// Rise from the squat into the standing pose.
+    Rise,
+    /// Move straight into the standing pose.
+    Walkready,
+    /// Hold the current goals.
+    Hold,
+    /// Torque off: follow the measured joints.
+    Limp,
+}
+
+/// Why a command was refused.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Rejection {
+    /// A motion is running; hold, limp or sit down first.
+    Busy,
+    /// `StandUp(Auto)` while the IMU says the robot is not lying.
+    NotLying,
+    /// No valid measurement has arrived yet.
+    NoMeasurement,
+}
+
+impl core::fmt::Display for Rejection {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        write!(f, "Rejection::{self:?}")
+    }
+}
+
+/// The engine's state.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[repr(u8)]
+pub enum State {
+    /// Holding fixed goals with full stiffness.
+    Holding = 0,
+    /// Running a stand-up, rise or walkready motion.
+    StandingUp,
+    /// The last stand-up motion has finished: holding the standing pose.
+    Standing,
+    /// Running the sit-down motion.
+    SittingDown,
+    /// Torque off.
+    Limp,
+}
+
+/// How stiff the servos should be.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[repr(u8)]
+pub enum Stiffness {
+    /// Torque off.
+    Off = 0,
+    /// Full position control.
+    Full,
+}
+
+/// How well the IK met this tick's targets.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct IkReport {
+    /// Larger of the two legs' position errors, m.
+    pub leg_position_error_m: f64,
+    /// Larger of the two legs' orientation errors, rad.
+    pub leg_orientation_error_rad: f64,
+    /// Larger of the two arms' position errors, m.
+    pub arm_position_error_m: f64,
+    /// Whether any limb missed its target by more than its tolerance.
+    pub unreachable: bool,
+}
+
+/// A fault the engine itself detected.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum EngineFault {
+    /// A motion could not be planned from the measured pose.
+    Plan(SplineError),
+}
+
+/// Everything one tick produces.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Output {
+    /// Joint goals, rad, finite and within limits.
+    pub goals_rad: JointArray<f64>,
+    /// Servo stiffness to apply with the goals.
+    pub stiffness: Stiffness,
+    /// Engine state.
+    pub state: State,
+    /// The running (or last) motion.
+    pub motion: Option<Motion>,
+    /// Index of the current phase within the motion.
+    pub phase: usize,
+    /// Name of the current phase (empty when no motion runs).
+    pub phase_name: &'static str,
+    /// Motion progress, 0–1.
+    pub progress: f64,
+    /// Time since the motion started, s.
+    pub motion_time_s: f64,
+    /// Measured trunk orientation in fused angles.
+    pub trunk: FusedAngles,
+    /// What the IMU says the robot is lying on, if anything.
+    pub lying: Option<Direction>,
+    /// Stabilizer terms of this tick.
+    pub stabilizer: StabilizerTerms,
+    /// IK quality of this tick.
+    pub ik: IkReport,
+    /// Whether this tick's input had a non-finite value (goals were frozen).
+    pub input_fault: bool,
+    /// A fault raised by the engine this tick.
+    pub fault: Option<EngineFault>,
+}
+
+/// The stand-up engine of one robot.
+#[derive(Debug, Clone)]
+pub struct Engine {
+    kinematics: Kinematics,
+    limits: JointArray<JointLimits>,
+    params: MotionParams,
+    stabilizer: Stabilizer,
+    plan: Option<MotionPlan>,
+    plan_start_ns: u64,
+    pending: Option<Command>,
+    last_t_ns: Option<u64>,
+    last_trunk: Option<FusedAngles>,
+    out: Output,
+}
+
+/// Which way the robot lies, from its trunk's fused angles (pitch first, as bitbots' HCM).
+pub fn lying_direction(trunk: &FusedAngles) -> Option<Direction> {
+    if trunk.pitch_rad > LYING_THRESHOLD_RAD {
+        Some(Direction::Front)
+    } else if trunk.pitch_rad < -LYING_THRESHOLD_RAD {
+        Some(Direction::Back)
+    } else if trunk.roll_rad > LYING_THRESHOLD_RAD {
+        Some(Direction::Right)
+    } else if trunk.roll_rad < -LYING_THRESHOLD_RAD {
+        Some(Direction::Left)
+    } else {
+        None
+    }
+}
+
+fn finite_input(input: &Input) -> bool {
+    input.joints_rad.0.iter().all(|v| v.is_finite())
+        && input.imu_orientation.coords.iter().all(|v| v.is_finite())
+        && input.imu_angular_velocity_rad_s.iter().all(|v| v.is_finite())
+}
+
+impl Engine {
+    /// An engine for `model` with motion parameters `params`, holding (no goals yet: the first
+    /// tick holds the measured pose).
+    pub fn new(model: &RobotModel, params: MotionParams) -> Engine {
+        let zero = JointArray::splat(0.0);
+        Engine {
+            kinematics: model.kinematics,
+            limits: model.limits,
+            params,
+            stabilizer: Stabilizer::new(&params.stabilizer),
+            plan: None,
+            plan_start_ns: 0,
+            pending: None,
+            last_t_ns: None,
+            last_trunk: None,
+            out: Output {
+                goals_rad: model.clamp(&zero),
+                stiffness: Stiffness::Full,
+                state: State::Holding,
+                motion: None,
+                phase: 0,
+                phase_name: "",
+                progress: 0.0,
+                motion_time_s: 0.0,
+                trunk: FusedAngles::from_quaternion(&UnitQuaternion::identity()),
+                lying: None,
+                stabilizer: StabilizerTerms::default(),
+                ik: IkReport::default(),
+                input_fault: false,
+                fault: None,
+            },
+        }
+    }
+
+    /// Joint angles of the standing pose (the end of walkready), with every knee bent the
+    /// natural way: a sensible initial pose for simulations and tests. Setup helper, not RT.
+    pub fn stance_joints(&self) -> JointArray<f64> {
+        let start = self.start_pose(&self.clamp(&JointArray::splat(0.0)));
+        let mut q = self.clamp(&JointArray::splat(0.0));
+        let Ok(plan) = Motion::Walkready.plan(&start, &self.params) else { return q };
+        let t = plan.sample(plan.duration_s());
+        let k = &self.kinematics;
+        let hand = |rel: &Isometry3<f64>, shoulder: Vector3<f64>| {
+            Isometry3::from_parts(Translation3::from(rel.translation.vector + shoulder), rel.rotation)
+        };
+        scatter(Limb::LeftLeg, &k.left_leg.solve(&(t.r_sole * t.l_sole_in_r)).q_rad, &mut q);
+        scatter(Limb::RightLeg, &k.right_leg.solve(&t.r_sole).q_rad, &mut q);
+        scatter(Limb::LeftArm, &k.left_arm.solve(&hand(&t.l_hand, k.left_arm.shoulder_center())).q_rad, &mut q);
+        scatter(Limb::RightArm, &k.right_arm.solve(&hand(&t.r_hand, k.right_arm.shoulder_center())).q_rad, &mut q);
+        self.clamp(&q)
+    }
+
+    /// The output of the last tick.
+    pub fn output(&self) -> &Output {
+        &self.out
+    }
+
+    /// The current motion plan, if a motion runs or has run.
+    pub fn plan(&self) -> Option<&MotionPlan> {
+        self.plan.as_ref()
+    }
+
+    /// Replaces the motion parameters (takes effect with the next planned motion).
+    pub fn set_params(&mut self, params: MotionParams) {
+        self.params = params;
+        self.stabilizer = Stabilizer::new(&params.stabilizer);
+    }
+
+    /// Requests `cmd`; it takes effect at the next tick. Safety commands (hold, limp, sit down)
+    /// are always accepted.
+    pub fn command(&mut self, cmd: Command) -> Result<(), Rejection> {
+        let moving = matches!(self.out.state, State::StandingUp | State::SittingDown);
+        match cmd {
+            Command::Hold | Command::Limp | Command::SitDown => {}
+            Command::StandUp(dir) => {
+                if moving {
+                    return Err(Rejection::Busy);
+                }
+                if self.last_trunk.is_none() {
+                    return Err(Rejection::NoMeasurement);
+                }
+                if dir == Direction::Auto && self.out.lying.is_none() {
+                    return Err(Rejection::NotLying);
+                }
+            }
+            Command::Rise | Command::Walkready => {
+                if moving {
+                    return Err(Rejection::Busy);
+                }
+                if self.last_trunk.is_none() {
+                    return Err(Rejection::NoMeasurement);
+                }
+            }
+        }
+        self.pending = Some(cmd);
+        Ok(())
+    }
+
+    /// One control tick.
+    pub fn tick(&mut self, input: &Input) -> &Output {
+        self.out.fault = None;
+        self.out.stabilizer = StabilizerTerms::default();
+        if !finite_input(input) {
+            self.out.input_fault = true;
+            return &self.out;
+        }
+        self.out.input_fault = false;
+        let dt_s = self.last_t_ns.map_or(0.0, |t| input.t_ns.saturating_sub(t) as f64 * 1e-9);
+        self.last_t_ns = Some(input.t_ns);
+        let trunk_in_world = input.imu_orientation * self.kinematics.imu_in_base.rotation.inverse();
+        let trunk = FusedAngles::from_quaternion(&trunk_in_world);
+        let first = self.last_trunk.is_none();
+        self.last_trunk = Some(trunk);
+        self.out.trunk = trunk;
+        self.out.lying = lying_direction(&trunk);
+        if first {
+            self.out.goals_rad = self.clamp(&input.joints_rad);
+        }
+        if let Some(cmd) = self.pending.take() {
+            self.apply(cmd, input);
+        }
+        match self.out.state {
+            State::StandingUp | State::SittingDown | State::Standing => self.follow_plan(input, &trunk_in_world, dt_s),
+            State::Limp => self.out.goals_rad = self.clamp(&input.joints_rad),
+            State::Holding => {}
+        }
+        &self.out
+    }
+
+    fn apply(&mut self, cmd: Command, input: &Input) {
+        let motion = match cmd {
+            Command::Hold => {
+                self.enter(State::Holding, None);
+                return;
+            }
+            Command::Limp => {
+                self.enter(State::Limp, None);
+                self.out.stiffness = Stiffness::Off;
+                return;
+            }
+            Command::SitDown => Motion::Descend,
+            Command::Rise => Motion::Rise,
+            Command::Walkready => Motion::Walkready,
+            Command::StandUp(dir) => match (dir, self.out.lying) {
+                (Direction::Front, _) | (Direction::Auto, Some(Direction::Front)) => Motion::Front,
+                (Direction::Back, _) | (Direction::Auto, Some(Direction::Back)) => Motion::Back,
+                (Direction::Left, _) | (Direction::Auto, Some(Direction::Left)) => Motion::SideLeft,
+                (Direction::Right, _) | (Direction::Auto, Some(Direction::Right)) => Motion::SideRight,
+                (Direction::Auto, Some(Direction::Auto) | None) => {
+                    self.enter(State::Holding, None);
+                    return;
+                }
+            },
+        };
+        match motion.plan(&self.start_pose(&input.joints_rad), &self.params) {
+            Ok(plan) => {
+                self.plan = Some(plan);
+                self.out.goals_rad = self.clamp(&input.joints_rad);
+                self.plan_start_ns = input.t_ns;
+                self.stabilizer.reset();
+                let state = if motion == Motion::Descend { State::SittingDown } else { State::StandingUp };
+                self.enter(state, Some(motion));
+            }
+            Err(e) => {
+                self.out.fault = Some(EngineFault::Plan(e));
+                self.enter(State::Holding, None);
+            }
+        }
+    }
+
+    fn enter(&mut self, state: State, motion: Option<Motion>) {
+        self.out.state = state;
+        self.out.stiffness = Stiffness::Full;
+        if motion.is_some() || state == State::Limp {
+            self.out.motion = motion;
+            self.out.progress = 0.0;
+            self.out.motion_time_s = 0.0;
+            self.out.phase = 0;
+            self.out.phase_name = "";
+        }
+    }
+
+    /// The measured pose in the plan's frames.
+    fn start_pose(&self, q: &JointArray<f64>) -> StartPose {
+        let f = self.kinematics.frames(q);
+        let rel = |hand: &Isometry3<f64>, shoulder: Vector3<f64>| {
+            Pose6::from_isometry(&Isometry3::from_parts(Translation3::from(hand.translation.vector - shoulder), hand.rotation))
+        };
+        StartPose {
+            r_sole: Pose6::from_isometry(&f.right_sole),
+            l_sole_in_r: Pose6::from_isometry(&(f.right_sole.inverse() * f.left_sole)),
+            l_hand: rel(&f.left_hand, self.kinematics.left_arm.shoulder_center()),
+            r_hand: rel(&f.right_hand, self.kinematics.right_arm.shoulder_center()),
+            head_rad: [q[Role::HeadPan], q[Role::HeadTilt]],
+        }
+    }
+
+    fn follow_plan(&mut self, input: &Input, trunk_in_world: &UnitQuaternion<f64>, dt_s: f64) {
+        let Some(plan) = self.plan.as_ref() else { return };
+        let duration = plan.duration_s();
+        let t = input.t_ns.saturating_sub(self.plan_start_ns) as f64 * 1e-9;
+        let targets = plan.sample(t);
+        self.out.phase = targets.phase;
+        self.out.phase_name = plan.phases().get(targets.phase).map_or("", |p| p.name);
+        self.out.motion_time_s = t;
+        self.out.progress = if duration > 0.0 { (t / duration).min(1.0) } else { 1.0 };
+        let r_sole = if targets.stabilized {
+            let (corrected, terms) = self.stabilizer.correct(&targets.r_sole, trunk_in_world, dt_s);
+            self.out.stabilizer = terms;
+            corrected
+        } else {
+            targets.r_sole
+        };
+        let k = &self.kinematics;
+        let l_sole = r_sole * targets.l_sole_in_r;
+        let hand = |rel: &Isometry3<f64>, shoulder: Vector3<f64>| {
+            Isometry3::from_parts(Translation3::from(rel.translation.vector + shoulder), rel.rotation)
+        };
+        // Equivalent IK solutions are resolved towards the previous goals, so that the goals
+        // stay continuous (a motion starts from the measured pose with the measured branch).
+        let mut goals = self.out.goals_rad;
+        let ll = k.left_leg.solve_near(&l_sole, &gather(Limb::LeftLeg, &goals));
+        let rl = k.right_leg.solve_near(&r_sole, &gather(Limb::RightLeg, &goals));
+        let la = k.left_arm.solve_near(&hand(&targets.l_hand, k.left_arm.shoulder_center()), &gather(Limb::LeftArm, &goals));
+        let ra = k.right_arm.solve_near(&hand(&targets.r_hand, k.right_arm.shoulder_center()), &gather(Limb::RightArm, &goals));
+        scatter(Limb::LeftLeg, &ll.q_rad, &mut goals);
+        scatter(Limb::RightLeg, &rl.q_rad, &mut goals);
+        scatter(Limb::LeftArm, &la.q_rad, &mut goals);
+        scatter(Limb::RightArm, &ra.q_rad, &mut goals);
+        scatter(Limb::Head, &targets.head_rad, &mut goals);
+        self.out.goals_rad = self.clamp(&goals);
+        self.out.ik = ik_report(&ll, &rl, &la, &ra);
+        if t >= duration && self.out.state != State::Standing {
+            self.out.state = if self.out.state == State::SittingDown { State::Holding } else { State::Standing };
+        }
+    }
+
+    fn clamp(&self, q: &JointArray<f64>) -> JointArray<f64> {
+        let mut out = *q;
+        for r in Role::ALL {
+            out[r] = self.limits[r].clamp(q[r]);
+        }
+        out
+    }
+}
+
+fn ik_report(ll: &IkSolution<6>, rl: &IkSolution<6>, la: &IkSolution<3>, ra: &IkSolution<3>) -> IkReport {
+    let leg_position_error_m = ll.position_error_m.max(rl.position_error_m);
+    let arm_position_error_m = la.position_error_m.max(ra.position_error_m);
+    IkReport {
+        leg_position_error_m,
+        leg_orientation_error_rad: ll.orientation_error_rad.max(rl.orientation_error_rad),
+        arm_position_error_m,
+        unreachable: !(leg_position_error_m <= LEG_REACH_TOLERANCE_M && arm_position_error_m <= ARM_REACH_TOLERANCE_M),
+    }
+}

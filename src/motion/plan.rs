@@ -1,0 +1,213 @@
+//! A motion plan: four end-effector pose splines, two head splines and a phase table.
+//!
+//! Frames (as in bitbots_dynup): the trunk spline is the right sole in the base frame (the
+//! stabilizer corrects it), the left-foot spline is the left sole in the right-sole frame, and
+//! each hand spline is the hand's position relative to its shoulder centre plus its orientation
+//! (roll, pitch, yaw) in the base frame. Units: m, rad, s from the motion's start.
+//!
+//! RT contract: fixed-size and `Copy`; building and sampling allocate nothing and never panic.
+//! Building fails with a `Copy` [`SplineError`] (e.g. too many knots).
+
+use nalgebra::Isometry3;
+
+use crate::pose::Pose6;
+use crate::spline::{Knot, PoseSpline, Spline, SplineError};
+
+/// Most phases in one plan (side = 3 roll phases + 5 back phases + rise).
+pub const MAX_PHASES: usize = 12;
+
+/// One phase of a motion.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Phase {
+    /// Short name (e.g. `"hands_side"`).
+    pub name: &'static str,
+    /// End time of the phase, s from the motion start.
+    pub end_s: f64,
+    /// Whether the trunk stabilizer acts during this phase.
+    pub stabilized: bool,
+}
+
+/// The robot's pose when a motion starts, in the plan's frames (see the module header).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StartPose {
+    /// Right sole in the base frame.
+    pub r_sole: Pose6,
+    /// Left sole in the right-sole frame.
+    pub l_sole_in_r: Pose6,
+    /// Left hand relative to the left shoulder centre.
+    pub l_hand: Pose6,
+    /// Right hand relative to the right shoulder centre.
+    pub r_hand: Pose6,
+    /// Head pan and tilt, rad.
+    pub head_rad: [f64; 2],
+}
+
+/// Goals of every end-effector at one instant.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Targets {
+    /// Right sole in the base frame.
+    pub r_sole: Isometry3<f64>,
+    /// Left sole in the right-sole frame.
+    pub l_sole_in_r: Isometry3<f64>,
+    /// Left hand relative to the left shoulder centre (orientation in the base frame).
+    pub l_hand: Isometry3<f64>,
+    /// Right hand relative to the right shoulder centre.
+    pub r_hand: Isometry3<f64>,
+    /// Head pan and tilt goals, rad.
+    pub head_rad: [f64; 2],
+    /// Index of the current phase.
+    pub phase: usize,
+    /// Whether the current phase is stabilized.
+    pub stabilized: bool,
+}
+
+/// A complete, time-parametrized motion.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct MotionPlan {
+    r_sole: PoseSpline,
+    l_sole_in_r: PoseSpline,
+    l_hand: PoseSpline,
+    r_hand: PoseSpline,
+    head: [Spline; 2],
+    phases: [Phase; MAX_PHASES],
+    phase_count: usize,
+}
+
+impl MotionPlan {
+    /// Total duration, s.
+    pub fn duration_s(&self) -> f64 {
+        self.phases().last().map_or(0.0, |p| p.end_s)
+    }
+
+    /// The phase table.
+    pub fn phases(&self) -> &[Phase] {
+        self.phases.get(..self.phase_count).unwrap_or(&[])
+    }
+
+    /// Goals at `t_s` (clamped to the plan).
+    pub fn sample(&self, t_s: f64) -> Targets {
+        let phase = self.phases().iter().position(|p| t_s < p.end_s).unwrap_or(self.phase_count.saturating_sub(1));
+        let iso = |s: &PoseSpline| Pose6::from_array(s.position(t_s)).to_isometry();
+        Targets {
+            r_sole: iso(&self.r_sole),
+            l_sole_in_r: iso(&self.l_sole_in_r),
+            l_hand: iso(&self.l_hand),
+            r_hand: iso(&self.r_hand),
+            head_rad: [self.head[0].sample(t_s).pos, self.head[1].sample(t_s).pos],
+            phase,
+            stabilized: self.phases().get(phase).is_some_and(|p| p.stabilized),
+        }
+    }
+
+    /// The end-effector splines (right sole, left sole in right, left hand, right hand), for plots.
+    pub fn splines(&self) -> [&PoseSpline; 4] {
+        [&self.r_sole, &self.l_sole_in_r, &self.l_hand, &self.r_hand]
+    }
+}
+
+/// Keyframes of one phase: `None` leaves an end-effector's spline without a knot at this phase.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Keyframe {
+    /// Right sole in the base frame.
+    pub r_sole: Option<Pose6>,
+    /// Left sole in the right-sole frame.
+    pub l_sole_in_r: Option<Pose6>,
+    /// Left hand relative to its shoulder.
+    pub l_hand: Option<Pose6>,
+    /// Right hand relative to its shoulder.
+    pub r_hand: Option<Pose6>,
+}
+
+impl Keyframe {
+    /// Both feet: right sole in base, left sole in right sole.
+    pub fn feet(mut self, r_sole: Pose6, l_sole_in_r: Pose6) -> Self {
+        self.r_sole = Some(r_sole);
+        self.l_sole_in_r = Some(l_sole_in_r);
+        self
+    }
+
+    /// Both hands: `left` as given, the right hand its mirror image (y, roll, yaw negated).
+    pub fn hands(mut self, left: Pose6) -> Self {
+        self.l_hand = Some(left);
+        self.r_hand = Some(mirror(left));
+        self
+    }
+
+    /// Each hand separately.
+    pub fn hands_each(mut self, left: Pose6, right: Pose6) -> Self {
+        self.l_hand = Some(left);
+        self.r_hand = Some(right);
+        self
+    }
+}
+
+/// The mirror image of a left-side pose on the right side.
+pub fn mirror(p: Pose6) -> Pose6 {
+    Pose6::new(p.x_m, -p.y_m, p.z_m, -p.roll_rad, p.pitch_rad, -p.yaw_rad)
+}
+
+/// Appends phases to a plan, starting from the measured pose.
+#[derive(Debug, Clone, Copy)]
+pub struct PlanBuilder {
+    plan: MotionPlan,
+    t_s: f64,
+}
+
+impl PlanBuilder {
+    /// A plan whose every spline starts at `start` at t = 0.
+    pub fn new(start: &StartPose) -> Result<PlanBuilder, SplineError> {
+        let plan = MotionPlan {
+            r_sole: PoseSpline::new(0.0, start.r_sole.to_array())?,
+            l_sole_in_r: PoseSpline::new(0.0, start.l_sole_in_r.to_array())?,
+            l_hand: PoseSpline::new(0.0, start.l_hand.to_array())?,
+            r_hand: PoseSpline::new(0.0, start.r_hand.to_array())?,
+            head: [Spline::new(Knot::rest(0.0, start.head_rad[0]))?, Spline::new(Knot::rest(0.0, start.head_rad[1]))?],
+            phases: [Phase { name: "", end_s: 0.0, stabilized: false }; MAX_PHASES],
+            phase_count: 0,
+        };
+        Ok(PlanBuilder { plan, t_s: 0.0 })
+    }
+
+    /// Time at the end of the last phase, s.
+    pub fn now_s(&self) -> f64 {
+        self.t_s
+    }
+
+    /// Appends a phase of `duration_s` ending in keyframe `k`.
+    pub fn phase(&mut self, name: &'static str, duration_s: f64, stabilized: bool, k: Keyframe) -> Result<(), SplineError> {
+        let end = self.t_s + duration_s;
+        let slot = self.plan.phases.get_mut(self.plan.phase_count).ok_or(SplineError::TooManyKnots)?;
+        let pairs = [
+            (&mut self.plan.r_sole, k.r_sole),
+            (&mut self.plan.l_sole_in_r, k.l_sole_in_r),
+            (&mut self.plan.l_hand, k.l_hand),
+            (&mut self.plan.r_hand, k.r_hand),
+        ];
+        for (spline, pose) in pairs {
+            if let Some(p) = pose {
+                spline.push_rest(end, p.to_array())?;
+            }
+        }
+        *slot = Phase { name, end_s: end, stabilized };
+        self.plan.phase_count += 1;
+        self.t_s = end;
+        Ok(())
+    }
+
+    /// Moves the head to pan/tilt `head_rad` over `duration_s`, starting at `at_s`.
+    pub fn head(&mut self, at_s: f64, duration_s: f64, head_rad: [f64; 2]) -> Result<(), SplineError> {
+        for (spline, goal) in self.plan.head.iter_mut().zip(head_rad) {
+            let last = spline.last_knot();
+            if at_s > last.t_s {
+                spline.push(Knot::rest(at_s, last.pos))?;
+            }
+            spline.push(Knot::rest(at_s.max(last.t_s) + duration_s, goal))?;
+        }
+        Ok(())
+    }
+
+    /// The finished plan.
+    pub fn finish(self) -> MotionPlan {
+        self.plan
+    }
+}

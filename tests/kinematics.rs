@@ -1,0 +1,95 @@
+//! Forward → inverse → forward round trips for every limb of every robot, and unreachable targets.
+#![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
+
+mod common;
+
+use nalgebra::{Isometry3, Translation3, UnitQuaternion};
+use proptest::prelude::*;
+use upright::kinematics::Chain;
+
+/// Joint angles inside the middle 90 % of every range, from proptest's unit samples.
+fn within<const N: usize>(chain: &Chain<N>, unit: &[f64]) -> [f64; N] {
+    let mut q = [0.0; N];
+    for ((v, s), u) in q.iter_mut().zip(&chain.screws).zip(unit) {
+        *v = s.lower_rad + (s.upper_rad - s.lower_rad) * (0.05 + 0.9 * u);
+    }
+    q
+}
+
+fn errors(a: &Isometry3<f64>, b: &Isometry3<f64>) -> (f64, f64) {
+    ((a.translation.vector - b.translation.vector).norm(), (a.rotation * b.rotation.inverse()).angle())
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(300))]
+
+    #[test]
+    fn legs_round_trip(robot in 0usize..3, left in any::<bool>(), unit in proptest::collection::vec(0.0..1.0f64, 6)) {
+        let (model, _) = common::load(common::ROBOTS[robot]);
+        let leg = if left { &model.kinematics.left_leg } else { &model.kinematics.right_leg };
+        let target = leg.forward(&within(leg.chain(), &unit));
+        let sol = leg.solve(&target);
+        let (dp, dr) = errors(&leg.forward(&sol.q_rad), &target);
+        prop_assert!(sol.reachable, "{}: {sol:?}", common::ROBOTS[robot]);
+        prop_assert!(dp <= 1e-6 && dr <= 1e-6, "{}: {dp:e} m {dr:e} rad", common::ROBOTS[robot]);
+        prop_assert!(leg.chain().violation(&sol.q_rad) == 0.0);
+    }
+
+    #[test]
+    fn arms_round_trip(robot in 0usize..3, left in any::<bool>(), unit in proptest::collection::vec(0.0..1.0f64, 3)) {
+        let (model, _) = common::load(common::ROBOTS[robot]);
+        let arm = if left { &model.kinematics.left_arm } else { &model.kinematics.right_arm };
+        let target = arm.forward(&within(arm.chain(), &unit));
+        let sol = arm.solve(&target);
+        let (dp, _) = errors(&arm.forward(&sol.q_rad), &target);
+        prop_assert!(sol.reachable && dp <= 1e-6, "{}: {dp:e} m", common::ROBOTS[robot]);
+        prop_assert!(arm.chain().violation(&sol.q_rad) == 0.0);
+    }
+
+    #[test]
+    fn unreachable_targets_are_flagged_and_stay_in_limits(
+        robot in 0usize..3,
+        x in -1.5..1.5f64, y in -1.5..1.5f64, z in -1.5..1.5f64,
+        roll in -3.0..3.0f64, pitch in -1.5..1.5f64, yaw in -3.0..3.0f64,
+    ) {
+        let (model, _) = common::load(common::ROBOTS[robot]);
+        let k = &model.kinematics;
+        // Far outside the robot: at least 1 m from the base in some direction.
+        let far = Isometry3::from_parts(
+            Translation3::new(x.signum() * (1.0 + x.abs()), y, z),
+            UnitQuaternion::from_euler_angles(roll, pitch, yaw),
+        );
+        for leg in [&k.left_leg, &k.right_leg] {
+            let sol = leg.solve(&far);
+            prop_assert!(!sol.reachable && sol.position_error_m > 0.3);
+            prop_assert!(sol.q_rad.iter().all(|v| v.is_finite()) && leg.chain().violation(&sol.q_rad) == 0.0);
+        }
+        for arm in [&k.left_arm, &k.right_arm] {
+            let sol = arm.solve(&far);
+            prop_assert!(!sol.reachable && sol.position_error_m > 0.3);
+            prop_assert!(sol.q_rad.iter().all(|v| v.is_finite()) && arm.chain().violation(&sol.q_rad) == 0.0);
+        }
+    }
+}
+
+#[test]
+fn non_finite_targets_are_unreachable_not_nan() {
+    let (model, _) = common::load("wolfgang");
+    let mut bad = Isometry3::identity();
+    bad.translation.vector.x = f64::NAN;
+    let sol = model.kinematics.left_leg.solve(&bad);
+    assert!(!sol.reachable);
+    assert!(sol.q_rad.iter().all(|v| v.is_finite()));
+    let sol = model.kinematics.right_arm.solve(&bad);
+    assert!(!sol.reachable && sol.q_rad.iter().all(|v| v.is_finite()));
+}
+
+#[test]
+fn ik_is_deterministic() {
+    let (model, _) = common::load("wolfgang");
+    let leg = &model.kinematics.left_leg;
+    let target = leg.forward(&[0.1, 0.2, 0.5, 1.0, -0.4, 0.05]);
+    let a = leg.solve(&target);
+    let b = leg.solve(&target);
+    assert_eq!(a.q_rad.map(f64::to_bits), b.q_rad.map(f64::to_bits));
+}

@@ -1,0 +1,66 @@
+//! Every motion of every robot, run through the engine from the robot's measured pose: goals are
+//! finite and within joint limits over the whole motion; standing and seated poses are reached.
+#![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
+
+mod common;
+
+use upright::engine::{Command, Engine, State, Stiffness};
+use upright::joints::Role;
+use upright::motion::Motion;
+
+const TICK_NS: u64 = 2_000_000;
+
+fn command_for(m: Motion) -> Command {
+    match m {
+        Motion::Rise => Command::Rise,
+        Motion::Descend => Command::SitDown,
+        Motion::Walkready => Command::Walkready,
+        _ => Command::StandUp(common::direction(m)),
+    }
+}
+
+#[test]
+fn every_motion_gives_finite_in_limit_goals() {
+    for robot in common::ROBOTS {
+        let (model, motions) = common::load(robot);
+        for motion in Motion::ALL {
+            let mut engine = Engine::new(&model, motions.params());
+            let trunk = common::lying_orientation(motion);
+            let joints = engine.stance_joints();
+            engine.tick(&common::input(&model, 0, joints, trunk));
+            engine.command(command_for(motion)).unwrap();
+            let mut t = TICK_NS;
+            let mut worst_leg = 0.0_f64;
+            let mut worst_arm = 0.0_f64;
+            let mut worst_phase = "";
+            loop {
+                let out = *engine.tick(&common::input(&model, t, joints, trunk));
+                assert_eq!(out.motion, Some(motion));
+                assert_eq!(out.stiffness, Stiffness::Full);
+                for r in Role::ALL {
+                    let g = out.goals_rad[r];
+                    let l = model.limits[r];
+                    assert!(g.is_finite() && g >= l.lower_rad && g <= l.upper_rad, "{robot} {motion:?} {r:?} = {g}");
+                }
+                if out.ik.leg_position_error_m > worst_leg {
+                    worst_phase = out.phase_name;
+                }
+                worst_leg = worst_leg.max(out.ik.leg_position_error_m);
+                worst_arm = worst_arm.max(out.ik.arm_position_error_m);
+                if out.state != State::StandingUp && out.state != State::SittingDown {
+                    break;
+                }
+                t += TICK_NS;
+                assert!(t < 30_000_000_000, "{robot} {motion:?} never ends");
+            }
+            let duration = engine.plan().unwrap().duration_s();
+            println!("{robot:9} {:9} {duration:5.2} s  worst IK error: legs {:.2} mm (in {worst_phase}), arms {:.1} mm", motion.name(), worst_leg * 1e3, worst_arm * 1e3);
+            // The stand-up keyframes still carry the reference robot's parameters, some of which
+            // ask for more than the joints allow (bitbots relied on BioIK's approximate answers);
+            // the standing and seated poses must be reached exactly.
+            if matches!(motion, Motion::Rise | Motion::Descend | Motion::Walkready) {
+                assert!(worst_leg < 1e-6, "{robot} {motion:?}: leg targets missed by {:.3} mm", worst_leg * 1e3);
+            }
+        }
+    }
+}
