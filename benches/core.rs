@@ -27,13 +27,16 @@ const SUCCESS_TOLERANCE: f64 = 1e-6;
 
 fn load(robot: &str) -> (RobotModel, MotionParams) {
     let model = RobotModel::bundled(robot).unwrap_or_else(|e| panic!("{robot}: {e}"));
-    let config = MotionConfig::load(&model.dir.join("motions.toml")).unwrap_or_else(|e| panic!("{robot}: {e}"));
+    let config = MotionConfig::load(&model.dir.join("motions.toml"))
+        .unwrap_or_else(|e| panic!("{robot}: {e}"));
     (model, config.params())
 }
 
 /// Deterministic pseudo-random number in [0, 1) (64-bit LCG, top 53 bits).
 fn unit(seed: &mut u64) -> f64 {
-    *seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+    *seed = seed
+        .wrapping_mul(6364136223846793005)
+        .wrapping_add(1442695040888963407);
     (*seed >> 11) as f64 / (1u64 << 53) as f64
 }
 
@@ -49,7 +52,9 @@ fn random_q<const N: usize>(chain: &Chain<N>, seed: &mut u64) -> [f64; N] {
 /// `TARGETS` reachable tip poses from forward kinematics of random joint angles.
 fn targets<const N: usize>(chain: &Chain<N>, seed: u64) -> Vec<Isometry3<f64>> {
     let mut seed = seed;
-    (0..TARGETS).map(|_| chain.forward(&random_q(chain, &mut seed))).collect()
+    (0..TARGETS)
+        .map(|_| chain.forward(&random_q(chain, &mut seed)))
+        .collect()
 }
 
 /// The plan-frame start pose of a robot with all joints at zero (clamped to the limits).
@@ -58,7 +63,10 @@ fn zero_start_pose(model: &RobotModel) -> StartPose {
     let kin = &model.kinematics;
     let f = kin.frames(&q);
     let rel = |hand: &Isometry3<f64>, shoulder: Vector3<f64>| {
-        Pose6::from_isometry(&Isometry3::from_parts(Translation3::from(hand.translation.vector - shoulder), hand.rotation))
+        Pose6::from_isometry(&Isometry3::from_parts(
+            Translation3::from(hand.translation.vector - shoulder),
+            hand.rotation,
+        ))
     };
     StartPose {
         r_sole: Pose6::from_isometry(&f.right_sole),
@@ -71,11 +79,15 @@ fn zero_start_pose(model: &RobotModel) -> StartPose {
 
 fn bench_spline(c: &mut Criterion) {
     let (model, params) = load("wolfgang");
-    let plan = Motion::Front.plan(&zero_start_pose(&model), &params).expect("front plan");
+    let plan = Motion::Front
+        .plan(&zero_start_pose(&model), &params)
+        .expect("front plan");
     let splines: [PoseSpline; 4] = plan.splines().map(|s| *s);
     let knots: Vec<usize> = splines.iter().map(|s| s.axes[0].knot_count()).collect();
     let duration = plan.duration_s();
-    eprintln!("spline: wolfgang front plan, {duration:.2} s, knots per pose spline (x axis) {knots:?}");
+    eprintln!(
+        "spline: wolfgang front plan, {duration:.2} s, knots per pose spline (x axis) {knots:?}"
+    );
     // Times spread over the whole motion, in a scrambled order so that consecutive calls hit
     // different segments.
     let mut seed = 7;
@@ -87,7 +99,12 @@ fn bench_spline(c: &mut Criterion) {
             i = (i + 1) & (TARGETS - 1);
             let t = black_box(times[i]);
             let s = black_box(&splines);
-            [s[0].position(t), s[1].position(t), s[2].position(t), s[3].position(t)]
+            [
+                s[0].position(t),
+                s[1].position(t),
+                s[2].position(t),
+                s[3].position(t),
+            ]
         })
     });
     group.finish();
@@ -128,7 +145,10 @@ fn leg_error(leg: &LegIk, q: &[f64; 6], target: &Isometry3<f64>) -> (f64, f64) {
 }
 
 fn report(name: &str, errors: &[(f64, f64)]) {
-    let ok = errors.iter().filter(|(p, r)| *p <= SUCCESS_TOLERANCE && *r <= SUCCESS_TOLERANCE).count();
+    let ok = errors
+        .iter()
+        .filter(|(p, r)| *p <= SUCCESS_TOLERANCE && *r <= SUCCESS_TOLERANCE)
+        .count();
     let stats = |mut v: Vec<f64>| {
         v.sort_by(f64::total_cmp);
         (v[v.len() / 2], v[v.len() - 1])
@@ -181,9 +201,17 @@ impl KLeg {
         let mut k_index = [0; 6];
         for (slot, role) in k_index.iter_mut().zip(Limb::LeftLeg.roles()) {
             let name = &model.joint_names[*role];
-            *slot = names.iter().position(|n| n == name).unwrap_or_else(|| panic!("k: joint {name} not in {names:?}"));
+            *slot = names
+                .iter()
+                .position(|n| n == name)
+                .unwrap_or_else(|| panic!("k: joint {name} not in {names:?}"));
         }
-        let mut kl = KLeg { arm, k_index, base_in_k: kna::Isometry3::identity(), neutral_k: vec![0.0; 6] };
+        let mut kl = KLeg {
+            arm,
+            k_index,
+            base_in_k: kna::Isometry3::identity(),
+            neutral_k: vec![0.0; 6],
+        };
         // Base offset from q = 0, then checked on random poses.
         let zero = [0.0; 6];
         kl.set(&zero);
@@ -196,7 +224,10 @@ impl KLeg {
             let theirs = from_k(&(kl.base_in_k.inverse() * kl.arm.end_transform()));
             let gap = (ours.translation.vector - theirs.translation.vector).norm()
                 + (ours.rotation * theirs.rotation.inverse()).angle();
-            assert!(gap < 1e-9, "k and our forward kinematics disagree by {gap:e}");
+            assert!(
+                gap < 1e-9,
+                "k and our forward kinematics disagree by {gap:e}"
+            );
         }
         let mid: [f64; 6] = std::array::from_fn(|i| leg.chain().screws[i].mid_rad());
         kl.neutral_k = kl.to_k_order(&mid);
@@ -212,7 +243,9 @@ impl KLeg {
     }
 
     fn set(&self, q: &[f64; 6]) {
-        self.arm.set_joint_positions(&self.to_k_order(q)).expect("k: set joints");
+        self.arm
+            .set_joint_positions(&self.to_k_order(q))
+            .expect("k: set joints");
     }
 
     fn q_ours(&self) -> [f64; 6] {
@@ -233,9 +266,13 @@ fn bench_k_leg(c: &mut Criterion) {
     let leg_targets = targets(leg.chain(), 1);
     let kl = KLeg::new(&model, &leg);
     let solver = k::JacobianIkSolver::new(1e-6, 1e-6, 0.5, 100);
-    let k_targets: Vec<kna::Isometry3<f64>> = leg_targets.iter().map(|t| kl.base_in_k * to_k(t)).collect();
+    let k_targets: Vec<kna::Isometry3<f64>> =
+        leg_targets.iter().map(|t| kl.base_in_k * to_k(t)).collect();
 
-    let ours: Vec<(f64, f64)> = leg_targets.iter().map(|t| leg_error(&leg, &leg.solve(t).q_rad, t)).collect();
+    let ours: Vec<(f64, f64)> = leg_targets
+        .iter()
+        .map(|t| leg_error(&leg, &leg.solve(t).q_rad, t))
+        .collect();
     let mut converged = 0;
     let theirs: Vec<(f64, f64)> = leg_targets
         .iter()
@@ -245,7 +282,9 @@ fn bench_k_leg(c: &mut Criterion) {
             leg_error(&leg, &kl.q_ours(), t)
         })
         .collect();
-    eprintln!("accuracy: wolfgang left leg, {TARGETS} targets; k reported convergence on {converged}/{TARGETS}");
+    eprintln!(
+        "accuracy: wolfgang left leg, {TARGETS} targets; k reported convergence on {converged}/{TARGETS}"
+    );
     report("ours", &ours);
     report("k jacobian", &theirs);
 
@@ -273,7 +312,9 @@ fn bench_engine(c: &mut Criterion) {
     };
     let mut engine = Engine::new(&model, params);
     engine.tick(&input(0, lying, joints));
-    engine.command(Command::StandUp(Direction::Front)).expect("stand up");
+    engine
+        .command(Command::StandUp(Direction::Front))
+        .expect("stand up");
     // Run the unstabilized phases with the trunk lying, then snapshot the engine before every
     // 4th tick of the stabilized phases (trunk slightly off upright, joints tracking the goals).
     let tilted = UnitQuaternion::from_euler_angles(0.03, 0.08, 0.0);
@@ -282,7 +323,8 @@ fn bench_engine(c: &mut Criterion) {
     let mut measured = joints;
     let mut n = 0;
     loop {
-        let stabilized = engine.output().phase_name == "wait_in_squat" || engine.output().phase_name == "rise";
+        let stabilized =
+            engine.output().phase_name == "wait_in_squat" || engine.output().phase_name == "rise";
         let inp = input(t, if stabilized { tilted } else { lying }, measured);
         if stabilized && n % 4 == 0 {
             snapshots.push((engine.clone(), inp));
@@ -303,7 +345,11 @@ fn bench_engine(c: &mut Criterion) {
         let out = e.tick(inp);
         out.stabilizer.active && out.state == State::StandingUp
     });
-    assert!(snapshots.len() > 10, "too few stabilized ticks: {}", snapshots.len());
+    assert!(
+        snapshots.len() > 10,
+        "too few stabilized ticks: {}",
+        snapshots.len()
+    );
     eprintln!(
         "engine: {} snapshots over the stabilized phases of wolfgang front (engine {} bytes)",
         snapshots.len(),

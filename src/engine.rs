@@ -207,7 +207,10 @@ pub fn lying_direction(trunk: &FusedAngles) -> Option<Direction> {
 fn finite_input(input: &Input) -> bool {
     input.joints_rad.0.iter().all(|v| v.is_finite())
         && input.imu_orientation.coords.iter().all(|v| v.is_finite())
-        && input.imu_angular_velocity_rad_s.iter().all(|v| v.is_finite())
+        && input
+            .imu_angular_velocity_rad_s
+            .iter()
+            .all(|v| v.is_finite())
 }
 
 impl Engine {
@@ -249,16 +252,37 @@ impl Engine {
     pub fn stance_joints(&self) -> JointArray<f64> {
         let start = self.start_pose(&self.clamp(&JointArray::splat(0.0)));
         let mut q = self.clamp(&JointArray::splat(0.0));
-        let Ok(plan) = Motion::Walkready.plan(&start, &self.params) else { return q };
+        let Ok(plan) = Motion::Walkready.plan(&start, &self.params) else {
+            return q;
+        };
         let t = plan.sample(plan.duration_s());
         let k = &self.kinematics;
         let hand = |rel: &Isometry3<f64>, shoulder: Vector3<f64>| {
-            Isometry3::from_parts(Translation3::from(rel.translation.vector + shoulder), rel.rotation)
+            Isometry3::from_parts(
+                Translation3::from(rel.translation.vector + shoulder),
+                rel.rotation,
+            )
         };
-        scatter(Limb::LeftLeg, &k.left_leg.solve(&(t.r_sole * t.l_sole_in_r)).q_rad, &mut q);
+        scatter(
+            Limb::LeftLeg,
+            &k.left_leg.solve(&(t.r_sole * t.l_sole_in_r)).q_rad,
+            &mut q,
+        );
         scatter(Limb::RightLeg, &k.right_leg.solve(&t.r_sole).q_rad, &mut q);
-        scatter(Limb::LeftArm, &k.left_arm.solve(&hand(&t.l_hand, k.left_arm.shoulder_center())).q_rad, &mut q);
-        scatter(Limb::RightArm, &k.right_arm.solve(&hand(&t.r_hand, k.right_arm.shoulder_center())).q_rad, &mut q);
+        scatter(
+            Limb::LeftArm,
+            &k.left_arm
+                .solve(&hand(&t.l_hand, k.left_arm.shoulder_center()))
+                .q_rad,
+            &mut q,
+        );
+        scatter(
+            Limb::RightArm,
+            &k.right_arm
+                .solve(&hand(&t.r_hand, k.right_arm.shoulder_center()))
+                .q_rad,
+            &mut q,
+        );
         self.clamp(&q)
     }
 
@@ -317,7 +341,9 @@ impl Engine {
             return &self.out;
         }
         self.out.input_fault = false;
-        let dt_s = self.last_t_ns.map_or(0.0, |t| input.t_ns.saturating_sub(t) as f64 * 1e-9);
+        let dt_s = self
+            .last_t_ns
+            .map_or(0.0, |t| input.t_ns.saturating_sub(t) as f64 * 1e-9);
         self.last_t_ns = Some(input.t_ns);
         let trunk_in_world = input.imu_orientation * self.kinematics.imu_in_base.rotation.inverse();
         let trunk = FusedAngles::from_quaternion(&trunk_in_world);
@@ -332,7 +358,9 @@ impl Engine {
             self.apply(cmd, input);
         }
         match self.out.state {
-            State::StandingUp | State::SittingDown | State::Standing => self.follow_plan(input, &trunk_in_world, dt_s),
+            State::StandingUp | State::SittingDown | State::Standing => {
+                self.follow_plan(input, &trunk_in_world, dt_s)
+            }
             State::Limp => self.out.goals_rad = self.clamp(&input.joints_rad),
             State::Holding => {}
         }
@@ -357,7 +385,9 @@ impl Engine {
                 (Direction::Front, _) | (Direction::Auto, Some(Direction::Front)) => Motion::Front,
                 (Direction::Back, _) | (Direction::Auto, Some(Direction::Back)) => Motion::Back,
                 (Direction::Left, _) | (Direction::Auto, Some(Direction::Left)) => Motion::SideLeft,
-                (Direction::Right, _) | (Direction::Auto, Some(Direction::Right)) => Motion::SideRight,
+                (Direction::Right, _) | (Direction::Auto, Some(Direction::Right)) => {
+                    Motion::SideRight
+                }
                 (Direction::Auto, Some(Direction::Auto) | None) => {
                     self.enter(State::Holding, None);
                     return;
@@ -370,7 +400,11 @@ impl Engine {
                 self.out.goals_rad = self.clamp(&input.joints_rad);
                 self.plan_start_ns = input.t_ns;
                 self.stabilizer.reset();
-                let state = if motion == Motion::Descend { State::SittingDown } else { State::StandingUp };
+                let state = if motion == Motion::Descend {
+                    State::SittingDown
+                } else {
+                    State::StandingUp
+                };
                 self.enter(state, Some(motion));
             }
             Err(e) => {
@@ -396,7 +430,10 @@ impl Engine {
     fn start_pose(&self, q: &JointArray<f64>) -> StartPose {
         let f = self.kinematics.frames(q);
         let rel = |hand: &Isometry3<f64>, shoulder: Vector3<f64>| {
-            Pose6::from_isometry(&Isometry3::from_parts(Translation3::from(hand.translation.vector - shoulder), hand.rotation))
+            Pose6::from_isometry(&Isometry3::from_parts(
+                Translation3::from(hand.translation.vector - shoulder),
+                hand.rotation,
+            ))
         };
         StartPose {
             r_sole: Pose6::from_isometry(&f.right_sole),
@@ -408,16 +445,24 @@ impl Engine {
     }
 
     fn follow_plan(&mut self, input: &Input, trunk_in_world: &UnitQuaternion<f64>, dt_s: f64) {
-        let Some(plan) = self.plan.as_ref() else { return };
+        let Some(plan) = self.plan.as_ref() else {
+            return;
+        };
         let duration = plan.duration_s();
         let t = input.t_ns.saturating_sub(self.plan_start_ns) as f64 * 1e-9;
         let targets = plan.sample(t);
         self.out.phase = targets.phase;
         self.out.phase_name = plan.phases().get(targets.phase).map_or("", |p| p.name);
         self.out.motion_time_s = t;
-        self.out.progress = if duration > 0.0 { (t / duration).min(1.0) } else { 1.0 };
+        self.out.progress = if duration > 0.0 {
+            (t / duration).min(1.0)
+        } else {
+            1.0
+        };
         let r_sole = if targets.stabilized {
-            let (corrected, terms) = self.stabilizer.correct(&targets.r_sole, trunk_in_world, dt_s);
+            let (corrected, terms) = self
+                .stabilizer
+                .correct(&targets.r_sole, trunk_in_world, dt_s);
             self.out.stabilizer = terms;
             corrected
         } else {
@@ -426,15 +471,28 @@ impl Engine {
         let k = &self.kinematics;
         let l_sole = r_sole * targets.l_sole_in_r;
         let hand = |rel: &Isometry3<f64>, shoulder: Vector3<f64>| {
-            Isometry3::from_parts(Translation3::from(rel.translation.vector + shoulder), rel.rotation)
+            Isometry3::from_parts(
+                Translation3::from(rel.translation.vector + shoulder),
+                rel.rotation,
+            )
         };
         // Equivalent IK solutions are resolved towards the previous goals, so that the goals
         // stay continuous (a motion starts from the measured pose with the measured branch).
         let mut goals = self.out.goals_rad;
-        let ll = k.left_leg.solve_near(&l_sole, &gather(Limb::LeftLeg, &goals));
-        let rl = k.right_leg.solve_near(&r_sole, &gather(Limb::RightLeg, &goals));
-        let la = k.left_arm.solve_near(&hand(&targets.l_hand, k.left_arm.shoulder_center()), &gather(Limb::LeftArm, &goals));
-        let ra = k.right_arm.solve_near(&hand(&targets.r_hand, k.right_arm.shoulder_center()), &gather(Limb::RightArm, &goals));
+        let ll = k
+            .left_leg
+            .solve_near(&l_sole, &gather(Limb::LeftLeg, &goals));
+        let rl = k
+            .right_leg
+            .solve_near(&r_sole, &gather(Limb::RightLeg, &goals));
+        let la = k.left_arm.solve_near(
+            &hand(&targets.l_hand, k.left_arm.shoulder_center()),
+            &gather(Limb::LeftArm, &goals),
+        );
+        let ra = k.right_arm.solve_near(
+            &hand(&targets.r_hand, k.right_arm.shoulder_center()),
+            &gather(Limb::RightArm, &goals),
+        );
         scatter(Limb::LeftLeg, &ll.q_rad, &mut goals);
         scatter(Limb::RightLeg, &rl.q_rad, &mut goals);
         scatter(Limb::LeftArm, &la.q_rad, &mut goals);
@@ -443,7 +501,11 @@ impl Engine {
         self.out.goals_rad = self.clamp(&goals);
         self.out.ik = ik_report(&ll, &rl, &la, &ra);
         if t >= duration && self.out.state != State::Standing {
-            self.out.state = if self.out.state == State::SittingDown { State::Holding } else { State::Standing };
+            self.out.state = if self.out.state == State::SittingDown {
+                State::Holding
+            } else {
+                State::Standing
+            };
         }
     }
 
@@ -456,13 +518,19 @@ impl Engine {
     }
 }
 
-fn ik_report(ll: &IkSolution<6>, rl: &IkSolution<6>, la: &IkSolution<3>, ra: &IkSolution<3>) -> IkReport {
+fn ik_report(
+    ll: &IkSolution<6>,
+    rl: &IkSolution<6>,
+    la: &IkSolution<3>,
+    ra: &IkSolution<3>,
+) -> IkReport {
     let leg_position_error_m = ll.position_error_m.max(rl.position_error_m);
     let arm_position_error_m = la.position_error_m.max(ra.position_error_m);
     IkReport {
         leg_position_error_m,
         leg_orientation_error_rad: ll.orientation_error_rad.max(rl.orientation_error_rad),
         arm_position_error_m,
-        unreachable: !(leg_position_error_m <= LEG_REACH_TOLERANCE_M && arm_position_error_m <= ARM_REACH_TOLERANCE_M),
+        unreachable: !(leg_position_error_m <= LEG_REACH_TOLERANCE_M
+            && arm_position_error_m <= ARM_REACH_TOLERANCE_M),
     }
 }

@@ -137,7 +137,8 @@ pub enum Limb {
 
 impl Limb {
     /// The four limbs that carry an end-effector spline.
-    pub const END_EFFECTORS: [Limb; 4] = [Limb::LeftLeg, Limb::RightLeg, Limb::LeftArm, Limb::RightArm];
+    pub const END_EFFECTORS: [Limb; 4] =
+        [Limb::LeftLeg, Limb::RightLeg, Limb::LeftArm, Limb::RightArm];
 
     /// The roles of this limb, from the torso outwards.
     pub const fn roles(self) -> &'static [Role] {
@@ -222,7 +223,13 @@ mod tests {
     #[test]
     fn limbs_cover_every_role_once() {
         let mut seen = [0u8; ROLE_COUNT];
-        for limb in [Limb::LeftLeg, Limb::RightLeg, Limb::LeftArm, Limb::RightArm, Limb::Head] {
+        for limb in [
+            Limb::LeftLeg,
+            Limb::RightLeg,
+            Limb::LeftArm,
+            Limb::RightArm,
+            Limb::Head,
+        ] {
             for r in limb.roles() {
                 seen[r.index()] += 1;
             }

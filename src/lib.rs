@@ -6,8 +6,8 @@
 //! [`pose`]), robot ([`joints`], [`model`], [`kinematics`]), behaviour ([`motion`],
 //! [`stabilizer`], [`engine`]).
 
-pub mod joints;
 pub mod engine;
+pub mod joints;
 pub mod kinematics;
 pub mod model;
 pub mod motion;

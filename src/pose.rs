@@ -27,13 +27,34 @@ pub struct Pose6 {
 
 impl Pose6 {
     /// A pose from its six scalars in the order x, y, z, roll, pitch, yaw.
-    pub const fn new(x_m: f64, y_m: f64, z_m: f64, roll_rad: f64, pitch_rad: f64, yaw_rad: f64) -> Self {
-        Pose6 { x_m, y_m, z_m, roll_rad, pitch_rad, yaw_rad }
+    pub const fn new(
+        x_m: f64,
+        y_m: f64,
+        z_m: f64,
+        roll_rad: f64,
+        pitch_rad: f64,
+        yaw_rad: f64,
+    ) -> Self {
+        Pose6 {
+            x_m,
+            y_m,
+            z_m,
+            roll_rad,
+            pitch_rad,
+            yaw_rad,
+        }
     }
 
     /// The six scalars in the order x, y, z, roll, pitch, yaw.
     pub const fn to_array(self) -> [f64; 6] {
-        [self.x_m, self.y_m, self.z_m, self.roll_rad, self.pitch_rad, self.yaw_rad]
+        [
+            self.x_m,
+            self.y_m,
+            self.z_m,
+            self.roll_rad,
+            self.pitch_rad,
+            self.yaw_rad,
+        ]
     }
 
     /// A pose from six scalars in the order x, y, z, roll, pitch, yaw.

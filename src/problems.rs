@@ -29,7 +29,14 @@ impl fmt::Display for Problem {
         if self.value.is_empty() {
             write!(f, "{}: {}: {}", self.file.display(), self.key, self.message)
         } else {
-            write!(f, "{}: {} = {}: {}", self.file.display(), self.key, self.value, self.message)
+            write!(
+                f,
+                "{}: {} = {}: {}",
+                self.file.display(),
+                self.key,
+                self.value,
+                self.message
+            )
         }
     }
 }
@@ -58,7 +65,10 @@ pub struct Reader {
 impl Reader {
     /// A reader for values from `file`.
     pub fn new(file: &Path) -> Reader {
-        Reader { file: file.to_path_buf(), problems: Vec::new() }
+        Reader {
+            file: file.to_path_buf(),
+            problems: Vec::new(),
+        }
     }
 
     /// The file this reader reports against.
@@ -103,7 +113,11 @@ impl Reader {
         for (k, v) in table {
             if !allowed.contains(&k.as_str()) {
                 let expected = allowed.join(", ");
-                self.report(&join(path, k), short(v), format!("unknown key (expected one of: {expected})"));
+                self.report(
+                    &join(path, k),
+                    short(v),
+                    format!("unknown key (expected one of: {expected})"),
+                );
             }
         }
     }
@@ -195,11 +209,19 @@ impl Reader {
 
 /// `path.key`, or `key` at top level.
 pub fn join(path: &str, key: &str) -> String {
-    if path.is_empty() { key.to_string() } else { format!("{path}.{key}") }
+    if path.is_empty() {
+        key.to_string()
+    } else {
+        format!("{path}.{key}")
+    }
 }
 
 /// A value as written, shortened for messages.
 fn short(v: &Value) -> String {
     let s = v.to_string();
-    if s.chars().count() > 60 { format!("{}…", s.chars().take(60).collect::<String>()) } else { s }
+    if s.chars().count() > 60 {
+        format!("{}…", s.chars().take(60).collect::<String>())
+    } else {
+        s
+    }
 }

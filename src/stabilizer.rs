@@ -47,8 +47,16 @@ impl Stabilizer {
     pub fn new(g: &Gains) -> Stabilizer {
         let limit = g.max_correction_rad;
         Stabilizer {
-            pitch: Pd::new(PdGains { kp: g.pitch_kp, kd_s: g.pitch_kd_s, output_limit: limit }),
-            roll: Pd::new(PdGains { kp: g.roll_kp, kd_s: g.roll_kd_s, output_limit: limit }),
+            pitch: Pd::new(PdGains {
+                kp: g.pitch_kp,
+                kd_s: g.pitch_kd_s,
+                output_limit: limit,
+            }),
+            roll: Pd::new(PdGains {
+                kp: g.roll_kp,
+                kd_s: g.roll_kd_s,
+                output_limit: limit,
+            }),
         }
     }
 
@@ -96,12 +104,21 @@ mod tests {
     use nalgebra::{Translation3, Vector3};
 
     fn gains(kp: f64) -> Gains {
-        Gains { pitch_kp: kp, pitch_kd_s: 0.0, roll_kp: kp, roll_kd_s: 0.0, max_correction_rad: 0.5 }
+        Gains {
+            pitch_kp: kp,
+            pitch_kd_s: 0.0,
+            roll_kp: kp,
+            roll_kd_s: 0.0,
+            max_correction_rad: 0.5,
+        }
     }
 
     #[test]
     fn zero_error_leaves_the_goal_unchanged() {
-        let goal = Isometry3::from_parts(Translation3::new(0.0, -0.05, -0.4), UnitQuaternion::identity());
+        let goal = Isometry3::from_parts(
+            Translation3::new(0.0, -0.05, -0.4),
+            UnitQuaternion::identity(),
+        );
         let mut s = Stabilizer::new(&gains(0.5));
         let (out, terms) = s.correct(&goal, &UnitQuaternion::identity(), 0.002);
         assert!((out.translation.vector - goal.translation.vector).norm() < 1e-12);
@@ -111,14 +128,19 @@ mod tests {
 
     #[test]
     fn leaning_forward_pitches_the_trunk_goal_back() {
-        let goal = Isometry3::from_parts(Translation3::new(0.0, -0.05, -0.4), UnitQuaternion::identity());
+        let goal = Isometry3::from_parts(
+            Translation3::new(0.0, -0.05, -0.4),
+            UnitQuaternion::identity(),
+        );
         let mut s = Stabilizer::new(&gains(0.5));
         let leaning = UnitQuaternion::from_axis_angle(&Vector3::y_axis(), 0.2);
         let (out, terms) = s.correct(&goal, &leaning, 0.002);
         assert!((terms.pitch.total + 0.1).abs() < 1e-12, "{terms:?}");
         let trunk = FusedAngles::from_quaternion(&out.inverse().rotation);
         assert!((trunk.pitch_rad + 0.1).abs() < 1e-9);
-        assert!((out.inverse().translation.vector - goal.inverse().translation.vector).norm() < 1e-12);
+        assert!(
+            (out.inverse().translation.vector - goal.inverse().translation.vector).norm() < 1e-12
+        );
     }
 
     #[test]

@@ -40,7 +40,10 @@ fn every_motion_gives_finite_in_limit_goals() {
                 for r in Role::ALL {
                     let g = out.goals_rad[r];
                     let l = model.limits[r];
-                    assert!(g.is_finite() && g >= l.lower_rad && g <= l.upper_rad, "{robot} {motion:?} {r:?} = {g}");
+                    assert!(
+                        g.is_finite() && g >= l.lower_rad && g <= l.upper_rad,
+                        "{robot} {motion:?} {r:?} = {g}"
+                    );
                 }
                 if out.ik.leg_position_error_m > worst_leg {
                     worst_phase = out.phase_name;
@@ -54,12 +57,21 @@ fn every_motion_gives_finite_in_limit_goals() {
                 assert!(t < 30_000_000_000, "{robot} {motion:?} never ends");
             }
             let duration = engine.plan().unwrap().duration_s();
-            println!("{robot:9} {:9} {duration:5.2} s  worst IK error: legs {:.2} mm (in {worst_phase}), arms {:.1} mm", motion.name(), worst_leg * 1e3, worst_arm * 1e3);
+            println!(
+                "{robot:9} {:9} {duration:5.2} s  worst IK error: legs {:.2} mm (in {worst_phase}), arms {:.1} mm",
+                motion.name(),
+                worst_leg * 1e3,
+                worst_arm * 1e3
+            );
             // The stand-up keyframes still carry the reference robot's parameters, some of which
             // ask for more than the joints allow (bitbots relied on BioIK's approximate answers);
             // the standing and seated poses must be reached exactly.
             if matches!(motion, Motion::Rise | Motion::Descend | Motion::Walkready) {
-                assert!(worst_leg < 1e-6, "{robot} {motion:?}: leg targets missed by {:.3} mm", worst_leg * 1e3);
+                assert!(
+                    worst_leg < 1e-6,
+                    "{robot} {motion:?}: leg targets missed by {:.3} mm",
+                    worst_leg * 1e3
+                );
             }
         }
     }

@@ -19,7 +19,10 @@ struct Fact {
 }
 
 fn facts(robot: &str) -> Vec<Fact> {
-    let path = format!("{}/tests/fixtures/{robot}_joints.csv", env!("CARGO_MANIFEST_DIR"));
+    let path = format!(
+        "{}/tests/fixtures/{robot}_joints.csv",
+        env!("CARGO_MANIFEST_DIR")
+    );
     let text = std::fs::read_to_string(&path).unwrap();
     text.lines()
         .skip(1)
@@ -68,10 +71,24 @@ fn joints_match_the_published_kinematics() {
             let offset = f.pos - s.point;
             let dist = (offset - s.axis * s.axis.dot(&offset)).norm();
             let along = s.axis.dot(&offset).abs();
-            assert!(dist < 1e-3 && along < 1e-3, "{robot} {:?}: {:.2} mm off", f.role, dist.max(along) * 1e3);
+            assert!(
+                dist < 1e-3 && along < 1e-3,
+                "{robot} {:?}: {:.2} mm off",
+                f.role,
+                dist.max(along) * 1e3
+            );
             let angle = s.axis.angle(&f.axis.normalize());
-            assert!(angle.to_degrees() < 0.5, "{robot} {:?}: axis {:.2}° off", f.role, angle.to_degrees());
-            assert!((s.lower_rad - f.lower).abs() < 1e-3 && (s.upper_rad - f.upper).abs() < 1e-3, "{robot} {:?} limits", f.role);
+            assert!(
+                angle.to_degrees() < 0.5,
+                "{robot} {:?}: axis {:.2}° off",
+                f.role,
+                angle.to_degrees()
+            );
+            assert!(
+                (s.lower_rad - f.lower).abs() < 1e-3 && (s.upper_rad - f.upper).abs() < 1e-3,
+                "{robot} {:?} limits",
+                f.role
+            );
         }
     }
 }
@@ -85,11 +102,17 @@ fn standing_pose_puts_flat_feet_below_the_trunk() {
         let f = model.kinematics.frames(&q);
         let p = motions.params();
         for sole in [f.left_sole, f.right_sole] {
-            assert!((sole.translation.z + p.stance.trunk_height_m).abs() < 1e-6, "{robot}");
+            assert!(
+                (sole.translation.z + p.stance.trunk_height_m).abs() < 1e-6,
+                "{robot}"
+            );
             assert!(sole.rotation.angle() < 1e-6, "{robot}: sole not flat");
         }
         let d = (f.left_sole.translation.vector - f.right_sole.translation.vector).norm();
-        assert!((d - p.stance.foot_distance_m).abs() < 1e-6, "{robot}: feet {d} apart");
+        assert!(
+            (d - p.stance.foot_distance_m).abs() < 1e-6,
+            "{robot}: feet {d} apart"
+        );
         assert!(f.head.translation.z > 0.0, "{robot}: head below the base");
     }
 }
@@ -98,6 +121,10 @@ fn standing_pose_puts_flat_feet_below_the_trunk() {
 fn masses_are_those_of_the_real_robots() {
     for (robot, kg) in [("wolfgang", 7.117), ("darwin", 2.925), ("sigmaban", 5.240)] {
         let (model, _) = common::load(robot);
-        assert!((model.mass_kg() - kg).abs() < 0.01, "{robot}: {} kg", model.mass_kg());
+        assert!(
+            (model.mass_kg() - kg).abs() < 0.01,
+            "{robot}: {} kg",
+            model.mass_kg()
+        );
     }
 }

@@ -16,7 +16,11 @@ use upright::model::RobotModel;
 use upright::motion::{Motion, MotionConfig};
 
 #[derive(Parser)]
-#[command(name = "upright", about = "Stand-up motions for humanoid robots", version)]
+#[command(
+    name = "upright",
+    about = "Stand-up motions for humanoid robots",
+    version
+)]
 struct Cli {
     #[command(subcommand)]
     command: Cmd,
@@ -49,13 +53,22 @@ enum Cmd {
 
 fn robot_dir(robot: &str) -> PathBuf {
     let p = PathBuf::from(robot);
-    if p.join("robot.toml").exists() { p } else { PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("robots").join(robot) }
+    if p.join("robot.toml").exists() {
+        p
+    } else {
+        PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+            .join("robots")
+            .join(robot)
+    }
 }
 
 fn load(robot: &str) -> Result<(RobotModel, MotionConfig), String> {
     let dir = robot_dir(robot);
     if !dir.join("robot.toml").exists() {
-        return Err(format!("unknown robot {robot:?}: no {}", dir.join("robot.toml").display()));
+        return Err(format!(
+            "unknown robot {robot:?}: no {}",
+            dir.join("robot.toml").display()
+        ));
     }
     let model = RobotModel::load(&dir).map_err(|e| e.to_string())?;
     let motions = MotionConfig::load(&dir.join("motions.toml")).map_err(|e| e.to_string())?;
@@ -65,7 +78,10 @@ fn load(robot: &str) -> Result<(RobotModel, MotionConfig), String> {
 fn parse_motion(name: &str) -> Result<Motion, String> {
     Motion::from_name(name).ok_or_else(|| {
         let all: Vec<&str> = Motion::ALL.iter().map(|m| m.name()).collect();
-        format!("unknown motion {name:?} (expected one of: {})", all.join(", "))
+        format!(
+            "unknown motion {name:?} (expected one of: {})",
+            all.join(", ")
+        )
     })
 }
 
@@ -73,10 +89,22 @@ fn lying(motion: Motion) -> (UnitQuaternion<f64>, Command) {
     let q = |axis: nalgebra::Unit<Vector3<f64>>, a: f64| UnitQuaternion::from_axis_angle(&axis, a);
     let half = core::f64::consts::FRAC_PI_2;
     match motion {
-        Motion::Front => (q(Vector3::y_axis(), half), Command::StandUp(Direction::Front)),
-        Motion::Back => (q(Vector3::y_axis(), -half), Command::StandUp(Direction::Back)),
-        Motion::SideLeft => (q(Vector3::x_axis(), -half), Command::StandUp(Direction::Left)),
-        Motion::SideRight => (q(Vector3::x_axis(), half), Command::StandUp(Direction::Right)),
+        Motion::Front => (
+            q(Vector3::y_axis(), half),
+            Command::StandUp(Direction::Front),
+        ),
+        Motion::Back => (
+            q(Vector3::y_axis(), -half),
+            Command::StandUp(Direction::Back),
+        ),
+        Motion::SideLeft => (
+            q(Vector3::x_axis(), -half),
+            Command::StandUp(Direction::Left),
+        ),
+        Motion::SideRight => (
+            q(Vector3::x_axis(), half),
+            Command::StandUp(Direction::Right),
+        ),
         Motion::Rise => (UnitQuaternion::identity(), Command::Rise),
         Motion::Descend => (UnitQuaternion::identity(), Command::SitDown),
         Motion::Walkready => (UnitQuaternion::identity(), Command::Walkready),
@@ -99,7 +127,9 @@ fn trajectory(robot: &str, motion: &str, rate_hz: f64) -> Result<(), String> {
         imu_angular_velocity_rad_s: Vector3::zeros(),
     };
     engine.tick(&input(0));
-    engine.command(command).map_err(|e| format!("command refused: {e}"))?;
+    engine
+        .command(command)
+        .map_err(|e| format!("command refused: {e}"))?;
     let header: Vec<&str> = Role::ALL.iter().map(|r| r.key()).collect();
     println!("t_s,phase,{}", header.join(","));
     let period_ns = (1e9 / rate_hz) as u64;
@@ -107,7 +137,12 @@ fn trajectory(robot: &str, motion: &str, rate_hz: f64) -> Result<(), String> {
     loop {
         let out = *engine.tick(&input(t_ns));
         let row: Vec<String> = out.goals_rad.0.iter().map(|g| format!("{g:.6}")).collect();
-        println!("{:.4},{},{}", t_ns as f64 * 1e-9, out.phase_name, row.join(","));
+        println!(
+            "{:.4},{},{}",
+            t_ns as f64 * 1e-9,
+            out.phase_name,
+            row.join(",")
+        );
         worst_leg = worst_leg.max(out.ik.leg_position_error_m);
         worst_arm = worst_arm.max(out.ik.arm_position_error_m);
         if !matches!(out.state, State::StandingUp | State::SittingDown) {
@@ -161,7 +196,11 @@ fn params(robot: &str, motion: &str) -> Result<(), String> {
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
-        Cmd::Trajectory { robot, motion, rate_hz } => trajectory(&robot, &motion, rate_hz),
+        Cmd::Trajectory {
+            robot,
+            motion,
+            rate_hz,
+        } => trajectory(&robot, &motion, rate_hz),
         Cmd::Params { robot, motion } => params(&robot, &motion),
     };
     match result {

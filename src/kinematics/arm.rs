@@ -19,7 +19,7 @@ use super::{IkSolution, REACH_TOLERANCE};
 
 /// Most Newton steps after the closed-form seed (a 3 × 3 step is cheap; a straight elbow is
 /// singular and converges slowly).
-pub const NEWTON_STEPS: usize = 30;
+pub const NEWTON_STEPS: usize = 12;
 /// Aim-point corrections of the closed-form seed.
 const SEED_PASSES: usize = 3;
 
@@ -29,6 +29,8 @@ pub struct ArmIk {
     chain: Chain<3>,
     /// Where shoulder pitch and roll axes (nearly) meet, base frame, m.
     shoulder_center: Vector3<f64>,
+    /// Upper bound of the hand's distance from the shoulder centre, m.
+    reach_m: f64,
 }
 
 impl ArmIk {
@@ -36,7 +38,13 @@ impl ArmIk {
     pub fn new(chain: Chain<3>) -> ArmIk {
         let s = &chain.screws;
         let w = s[0].point - s[1].point;
-        let (a, b, c, d, e) = (1.0, s[0].axis.dot(&s[1].axis), 1.0, s[0].axis.dot(&w), s[1].axis.dot(&w));
+        let (a, b, c, d, e) = (
+            1.0,
+            s[0].axis.dot(&s[1].axis),
+            1.0,
+            s[0].axis.dot(&w),
+            s[1].axis.dot(&w),
+        );
         let den = a * c - b * b;
         let shoulder_center = if den.abs() < 1e-12 {
             s[0].point
@@ -45,7 +53,13 @@ impl ArmIk {
             let p2 = s[1].point + s[1].axis * ((a * e - b * d) / den);
             (p1 + p2) * 0.5
         };
-        ArmIk { chain, shoulder_center }
+        let elbow_to_hand = (chain.home.translation.vector - s[2].point).norm();
+        let reach_m = (s[2].point - shoulder_center).norm() + elbow_to_hand;
+        ArmIk {
+            chain,
+            shoulder_center,
+            reach_m,
+        }
     }
 
     /// The exact chain.
@@ -81,14 +95,31 @@ impl ArmIk {
             return IkSolution::unreachable(self.chain.clamp(&[0.0; 3]));
         }
         // Closed-form seeds first; a fixed grid over the joint ranges only if all of them stall
-        // at a singularity (bounded: 4 + 27 refinements at most).
-        let grid = (0..27).map(|i| self.grid_seed(i));
+        // at a singularity although the goal is within reach (bounded: 4 + 27 refinements).
+        // The reference (the previous goals) goes first: in a running motion it is one or two
+        // Newton steps from the answer. Beyond reach, only the best closed-form seed is tried.
+        let within_reach = (goal - self.shoulder_center).norm() <= self.reach_m;
+        let grid = (0..27).filter(|_| within_reach).map(|i| self.grid_seed(i));
+        let closed = self.closed_form(target, reference);
+        let closed_count = if within_reach { closed.len() } else { 1 };
+        let seeds = reference
+            .copied()
+            .into_iter()
+            .chain(closed.into_iter().take(closed_count))
+            .chain(grid);
         let mut best: Option<IkSolution<3>> = None;
-        for seed in self.closed_form(target, reference).into_iter().chain(grid) {
-            let q = refine(&self.chain, seed, REACH_TOLERANCE * 1e-3, NEWTON_STEPS, |q| self.linearize(q, &goal));
+        for seed in seeds {
+            let q = refine(
+                &self.chain,
+                seed,
+                REACH_TOLERANCE * 1e-3,
+                NEWTON_STEPS,
+                |q| self.linearize(q, &goal),
+            );
             let mut sol = IkSolution::evaluate(q, &self.chain.forward(&q), target);
             sol.reachable = sol.position_error_m <= REACH_TOLERANCE;
-            let better = best.is_none_or(|b| sol.position_error_m < b.position_error_m - REACH_TOLERANCE);
+            let better =
+                best.is_none_or(|b| sol.position_error_m < b.position_error_m - REACH_TOLERANCE);
             if better {
                 best = Some(sol);
             }
@@ -130,8 +161,15 @@ impl ArmIk {
             let tip = self.chain.forward(&q);
             let position_gap = (tip.translation.vector - goal).norm();
             let orientation_gap = (target.rotation * tip.rotation.inverse()).angle();
-            let continuity = reference.map_or(0.0, |r| q.iter().zip(r).map(|(a, b)| (a - b).abs()).sum());
-            *slot = (q, 1e3 * self.chain.violation(&q) + 10.0 * position_gap + orientation_gap + 10.0 * continuity);
+            let continuity =
+                reference.map_or(0.0, |r| q.iter().zip(r).map(|(a, b)| (a - b).abs()).sum());
+            *slot = (
+                q,
+                1e3 * self.chain.violation(&q)
+                    + 10.0 * position_gap
+                    + orientation_gap
+                    + 10.0 * continuity,
+            );
         }
         candidates.sort_by(|a, b| a.1.total_cmp(&b.1));
         candidates.map(|(q, _)| q)
@@ -155,12 +193,33 @@ impl ArmIk {
         let s = &self.chain.screws;
         let center = self.shoulder_center;
         let hand_home = self.chain.home.translation.vector;
-        let elbow = rotation_for_distance(&s[2].axis, &s[2].point, &hand_home, &center, (aim - center).norm());
-        let elbow_angle = if branch < 2 { elbow.plus_rad } else { elbow.minus_rad };
+        let elbow = rotation_for_distance(
+            &s[2].axis,
+            &s[2].point,
+            &hand_home,
+            &center,
+            (aim - center).norm(),
+        );
+        let elbow_angle = if branch < 2 {
+            elbow.plus_rad
+        } else {
+            elbow.minus_rad
+        };
         let elbow_angle = wrap_near(elbow_angle, s[2].mid_rad());
-        let hand = s[2].motion(elbow_angle).transform_point(&Point3::from(hand_home)).coords;
+        let hand = s[2]
+            .motion(elbow_angle)
+            .transform_point(&Point3::from(hand_home))
+            .coords;
         let shoulder = two_axis_rotation(&s[0].axis, &s[1].axis, &(hand - center), &(aim - center));
-        let (pitch, roll) = if branch % 2 == 0 { shoulder.solutions[0] } else { shoulder.solutions[1] };
-        [wrap_near(pitch, s[0].mid_rad()), wrap_near(roll, s[1].mid_rad()), elbow_angle]
+        let (pitch, roll) = if branch.is_multiple_of(2) {
+            shoulder.solutions[0]
+        } else {
+            shoulder.solutions[1]
+        };
+        [
+            wrap_near(pitch, s[0].mid_rad()),
+            wrap_near(roll, s[1].mid_rad()),
+            elbow_angle,
+        ]
     }
 }

@@ -30,14 +30,17 @@ impl Screw {
         Isometry3::from_parts(Translation3::from(translation), rotation)
     }
 
-    /// `angle_rad` limited to this joint's range.
+    /// `angle_rad` limited to this joint's range (never panics; a NaN angle becomes the
+    /// upper limit).
     pub fn clamp(&self, angle_rad: f64) -> f64 {
-        angle_rad.clamp(self.lower_rad, self.upper_rad)
+        angle_rad.min(self.upper_rad).max(self.lower_rad)
     }
 
     /// Distance by which `angle_rad` lies outside the range (0 inside).
     pub fn violation(&self, angle_rad: f64) -> f64 {
-        (self.lower_rad - angle_rad).max(angle_rad - self.upper_rad).max(0.0)
+        (self.lower_rad - angle_rad)
+            .max(angle_rad - self.upper_rad)
+            .max(0.0)
     }
 
     /// Middle of the joint range.
@@ -81,12 +84,24 @@ impl<const N: usize> Chain<N> {
         let mut t = Isometry3::identity();
         let mut axes = [Vector3::zeros(); N];
         let mut points = [Vector3::zeros(); N];
-        for (((screw, &q), axis), point) in self.screws.iter().zip(q_rad).zip(&mut axes).zip(&mut points) {
+        for (((screw, &q), axis), point) in self
+            .screws
+            .iter()
+            .zip(q_rad)
+            .zip(&mut axes)
+            .zip(&mut points)
+        {
             *axis = t.rotation * screw.axis;
-            *point = t.transform_point(&nalgebra::Point3::from(screw.point)).coords;
+            *point = t
+                .transform_point(&nalgebra::Point3::from(screw.point))
+                .coords;
             t *= screw.motion(q);
         }
-        ChainState { tip: t * self.home, axes, points }
+        ChainState {
+            tip: t * self.home,
+            axes,
+            points,
+        }
     }
 
     /// `q_rad` limited to every joint's range.
@@ -100,7 +115,11 @@ impl<const N: usize> Chain<N> {
 
     /// Sum of every joint's limit violation, rad.
     pub fn violation(&self, q_rad: &[f64; N]) -> f64 {
-        self.screws.iter().zip(q_rad).map(|(s, &q)| s.violation(q)).sum()
+        self.screws
+            .iter()
+            .zip(q_rad)
+            .map(|(s, &q)| s.violation(q))
+            .sum()
     }
 }
 

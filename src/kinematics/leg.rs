@@ -10,7 +10,7 @@
 //! [`NEWTON_STEPS`] damped Newton steps), never panics, always returns joint
 //! angles within limits; unreachable targets get the closest solution found and `reachable = false`.
 
-use nalgebra::{Isometry3, Point3, Vector3};
+use nalgebra::{Isometry3, Point3, Unit, UnitQuaternion, Vector3};
 
 use super::chain::{Chain, rotation_error};
 use super::refine::{Linearization, refine};
@@ -18,7 +18,7 @@ use super::subproblems::{rotation_for_distance, rotation_onto, two_axis_rotation
 use super::{IkSolution, REACH_TOLERANCE};
 
 /// Closed-form passes used to settle an offset hip-yaw axis.
-pub const YAW_ITERATIONS: usize = 6;
+pub const YAW_ITERATIONS: usize = 8;
 /// Most Newton steps after the closed-form seed.
 pub const NEWTON_STEPS: usize = 8;
 /// Largest accepted distance between axes that must intersect, m.
@@ -53,14 +53,24 @@ impl core::fmt::Display for LegShapeError {
                 d * 1e3
             ),
             LegShapeError::AxesParallel(i, k) => {
-                write!(f, "axes of leg joints {} and {} must not be parallel", i + 1, k + 1)
+                write!(
+                    f,
+                    "axes of leg joints {} and {} must not be parallel",
+                    i + 1,
+                    k + 1
+                )
             }
         }
     }
 }
 
 /// Closest points between two lines; returns (midpoint, distance).
-fn line_meeting(p1: &Vector3<f64>, d1: &Vector3<f64>, p2: &Vector3<f64>, d2: &Vector3<f64>) -> (Vector3<f64>, f64) {
+fn line_meeting(
+    p1: &Vector3<f64>,
+    d1: &Vector3<f64>,
+    p2: &Vector3<f64>,
+    d2: &Vector3<f64>,
+) -> (Vector3<f64>, f64) {
     let w = p1 - p2;
     let (a, b, c, d, e) = (d1.dot(d1), d1.dot(d2), d2.dot(d2), d1.dot(&w), d2.dot(&w));
     let den = a * c - b * b;
@@ -107,11 +117,16 @@ impl LegIk {
         if hip_gap > MAX_AXIS_GAP_M {
             return Err(LegShapeError::AxesDoNotMeet(1, 2, hip_gap));
         }
-        let (ankle_center, ankle_gap) = line_meeting(&s[4].point, &s[4].axis, &s[5].point, &s[5].axis);
+        let (ankle_center, ankle_gap) =
+            line_meeting(&s[4].point, &s[4].axis, &s[5].point, &s[5].axis);
         if ankle_gap > MAX_AXIS_GAP_M {
             return Err(LegShapeError::AxesDoNotMeet(4, 5, ankle_gap));
         }
-        Ok(LegIk { chain, hip_center, ankle_center })
+        Ok(LegIk {
+            chain,
+            hip_center,
+            ankle_center,
+        })
     }
 
     /// The exact chain (for forward kinematics).
@@ -139,9 +154,36 @@ impl LegIk {
         if !finite {
             return IkSolution::unreachable(self.chain.clamp(&[0.0; 6]));
         }
-        let seed = self.closed_form(target, reference);
-        let q = refine(&self.chain, seed, REACH_TOLERANCE * 1e-3, NEWTON_STEPS, |q| self.linearize(q, target));
-        IkSolution::evaluate(q, &self.chain.forward(&q), target)
+        // The hip-yaw fixed point can settle on a wrong branch when the foot's own yaw is a poor
+        // first guess: then the reference's yaw and zero are tried as starting points too.
+        let s = &self.chain.screws;
+        let foot_yaw = rotation_onto(
+            &s[0].axis,
+            &(self.chain.home.rotation * Vector3::x()),
+            &(target.rotation * Vector3::x()),
+        );
+        let mut best: Option<IkSolution<6>> = None;
+        for yaw0 in [foot_yaw, reference[0], 0.0] {
+            let seed = self.closed_form(target, reference, s[0].clamp(yaw0));
+            let q = refine(
+                &self.chain,
+                seed,
+                REACH_TOLERANCE * 1e-3,
+                NEWTON_STEPS,
+                |q| self.linearize(q, target),
+            );
+            let sol = IkSolution::evaluate(q, &self.chain.forward(&q), target);
+            if sol.reachable {
+                return sol;
+            }
+            if best.is_none_or(|b| {
+                sol.position_error_m + sol.orientation_error_rad
+                    < b.position_error_m + b.orientation_error_rad
+            }) {
+                best = Some(sol);
+            }
+        }
+        best.unwrap_or_else(|| IkSolution::unreachable(self.chain.clamp(reference)))
     }
 
     /// Residual (position, rotation vector) and geometric Jacobian at `q`.
@@ -162,18 +204,25 @@ impl LegIk {
     }
 
     /// Closed-form solution for the ideal geometry, iterating on an offset hip-yaw axis.
-    fn closed_form(&self, target: &Isometry3<f64>, reference: &[f64; 6]) -> [f64; 6] {
+    fn closed_form(
+        &self,
+        target: &Isometry3<f64>,
+        reference: &[f64; 6],
+        initial_yaw: f64,
+    ) -> [f64; 6] {
         let s = &self.chain.screws;
         // g = e1·…·e6 with g = target · home⁻¹ (product-of-exponentials form).
         let g = target * self.chain.home.inverse();
         let ankle_target = g.transform_point(&Point3::from(self.ankle_center)).coords;
-        let mut yaw = rotation_onto(&s[0].axis, &(self.chain.home.rotation * Vector3::x()), &(target.rotation * Vector3::x()));
-        yaw = s[0].clamp(yaw);
+        let mut yaw = initial_yaw;
         let mut best = [0.0; 6];
         for _ in 0..YAW_ITERATIONS {
-            let hip = s[0].motion(yaw).transform_point(&Point3::from(self.hip_center)).coords;
+            let hip = s[0]
+                .motion(yaw)
+                .transform_point(&Point3::from(self.hip_center))
+                .coords;
             let q = self.solve_given_yaw(&g, yaw, &hip, &ankle_target, reference);
-            let settled = (q[0] - yaw).abs() < 1e-13;
+            let settled = (q[0] - yaw).abs() < 1e-12;
             best = q;
             yaw = q[0];
             if settled {
@@ -198,37 +247,50 @@ impl LegIk {
         // Knee: |e4·A − H| = |A_target − e1·H|.
         let reach = (ankle_target - hip).norm();
         let knee = rotation_for_distance(&s[3].axis, &s[3].point, &a, &h, reach);
+        // Every knee × ankle branch is tried; the hip branch (its two solutions differ by about
+        // π in yaw) is picked within each. Cheapest within limits, then nearest the reference.
+        let rot = |i: usize, angle: f64| {
+            UnitQuaternion::from_axis_angle(&Unit::new_unchecked(s[i].axis), angle)
+        };
+        let x = g.inverse_transform_point(&Point3::from(*hip)).coords - a;
+        let probe = s[2].axis.cross(&s[1].axis).normalize();
+        let cost = |q: &[f64; 6]| {
+            1e3 * self.chain.violation(q)
+                + q.iter()
+                    .zip(reference)
+                    .skip(1)
+                    .map(|(v, r)| (v - r).abs())
+                    .sum::<f64>()
+                + (q[0] - yaw).abs()
+        };
         let mut best = [0.0; 6];
         let mut best_cost = f64::INFINITY;
         for knee_angle in [knee.plus_rad, knee.minus_rad] {
             let knee_angle = wrap_near(knee_angle, reference[3]);
             // Ankle: e5·e6·(g⁻¹·e1·H) = e4⁻¹·H, both axes through A.
-            let x = g.inverse_transform_point(&Point3::from(*hip)).coords - a;
-            let y = s[3].motion(-knee_angle).transform_point(&Point3::from(h)).coords - a;
+            let y = s[3]
+                .motion(-knee_angle)
+                .transform_point(&Point3::from(h))
+                .coords
+                - a;
             let ankle = two_axis_rotation(&s[4].axis, &s[5].axis, &x, &y);
             for (ap, ar) in ankle.solutions {
+                let (ap, ar) = (wrap_near(ap, reference[4]), wrap_near(ar, reference[5]));
                 // Hip: R1·R2·R3 = R(g · (e4·e5·e6)⁻¹); R3 fixes its own axis.
-                let lower = s[3].motion(knee_angle) * s[4].motion(ap) * s[5].motion(ar);
-                let hip_rot = (g * lower.inverse()).rotation;
-                let hip_sol = two_axis_rotation(&s[0].axis, &s[1].axis, &s[2].axis, &(hip_rot * s[2].axis));
+                let hip_rot = g.rotation * (rot(3, knee_angle) * rot(4, ap) * rot(5, ar)).inverse();
+                let hip_sol =
+                    two_axis_rotation(&s[0].axis, &s[1].axis, &s[2].axis, &(hip_rot * s[2].axis));
                 for (hy, hr) in hip_sol.solutions {
-                    let upper = s[0].motion(hy) * s[1].motion(hr);
-                    let rest = upper.rotation.inverse() * hip_rot;
-                    let probe = s[2].axis.cross(&s[1].axis).normalize();
-                    let hp = rotation_onto(&s[2].axis, &probe, &(rest * probe));
-                    let q = [
-                        wrap_near(hy, yaw),
-                        wrap_near(hr, reference[1]),
-                        wrap_near(hp, reference[2]),
-                        knee_angle,
-                        wrap_near(ap, reference[4]),
-                        wrap_near(ar, reference[5]),
-                    ];
-                    let cost = 1e3 * self.chain.violation(&q)
-                        + q.iter().zip(reference).map(|(v, r)| (v - r).abs()).sum::<f64>()
-                        + (q[0] - yaw).abs();
-                    if cost < best_cost {
-                        best_cost = cost;
+                    let (hy, hr) = (wrap_near(hy, yaw), wrap_near(hr, reference[1]));
+                    let rest = (rot(0, hy) * rot(1, hr)).inverse() * hip_rot;
+                    let hp = wrap_near(
+                        rotation_onto(&s[2].axis, &probe, &(rest * probe)),
+                        reference[2],
+                    );
+                    let q = [hy, hr, hp, knee_angle, ap, ar];
+                    let c = cost(&q);
+                    if c < best_cost {
+                        best_cost = c;
                         best = q;
                     }
                 }

@@ -40,14 +40,25 @@ pub struct IkSolution<const N: usize> {
 
 impl<const N: usize> IkSolution<N> {
     fn unreachable(q_rad: [f64; N]) -> Self {
-        IkSolution { q_rad, position_error_m: f64::INFINITY, orientation_error_rad: f64::INFINITY, reachable: false }
+        IkSolution {
+            q_rad,
+            position_error_m: f64::INFINITY,
+            orientation_error_rad: f64::INFINITY,
+            reachable: false,
+        }
     }
 
     fn evaluate(q_rad: [f64; N], achieved: &Isometry3<f64>, target: &Isometry3<f64>) -> Self {
         let position_error_m = (achieved.translation.vector - target.translation.vector).norm();
         let orientation_error_rad = (target.rotation * achieved.rotation.inverse()).angle();
-        let reachable = position_error_m <= REACH_TOLERANCE && orientation_error_rad <= REACH_TOLERANCE;
-        IkSolution { q_rad, position_error_m, orientation_error_rad, reachable }
+        let reachable =
+            position_error_m <= REACH_TOLERANCE && orientation_error_rad <= REACH_TOLERANCE;
+        IkSolution {
+            q_rad,
+            position_error_m,
+            orientation_error_rad,
+            reachable,
+        }
     }
 }
 
@@ -110,5 +121,4 @@ impl Kinematics {
             head: self.head.forward(&gather(Limb::Head, q)),
         }
     }
-
 }

@@ -32,8 +32,9 @@ fn solve_linear<const N: usize>(mut a: [[f64; N]; N], mut b: [f64; N]) -> Option
         b.swap(col, pivot);
         for row in col + 1..N {
             let f = a[row][col] / a[col][col];
-            for k in col..N {
-                a[row][k] -= f * a[col][k];
+            let pivot_row = a[col];
+            for (x, p) in a[row].iter_mut().zip(pivot_row).skip(col) {
+                *x -= f * p;
             }
             b[row] -= f * b[col];
         }
@@ -50,7 +51,11 @@ fn solve_linear<const N: usize>(mut a: [[f64; N]; N], mut b: [f64; N]) -> Option
 }
 
 /// One damped least-squares step: `(JᵀJ + λ²I) Δq = Jᵀ r`.
-fn damped_step<const N: usize, const M: usize>(j: &[[f64; N]; M], r: &[f64; M], lambda: f64) -> Option<[f64; N]> {
+fn damped_step<const N: usize, const M: usize>(
+    j: &[[f64; N]; M],
+    r: &[f64; M],
+    lambda: f64,
+) -> Option<[f64; N]> {
     let mut a = [[0.0; N]; N];
     let mut b = [0.0; N];
     for (row, &ri) in j.iter().zip(r) {
@@ -81,12 +86,14 @@ pub fn refine<const N: usize, const M: usize>(
     let (mut r, mut j) = linearize(&q);
     let mut cost = norm_sq(&r);
     for _ in 0..max_iterations {
-        if !(cost >= tolerance * tolerance) {
+        if cost.is_nan() || cost < tolerance * tolerance {
             break;
         }
         let mut improved = false;
         for lambda in DAMPING_LADDER {
-            let Some(dq) = damped_step(&j, &r, lambda) else { continue };
+            let Some(dq) = damped_step(&j, &r, lambda) else {
+                continue;
+            };
             let mut candidate = q;
             for (c, d) in candidate.iter_mut().zip(dq) {
                 *c += d;

@@ -55,13 +55,21 @@ pub fn rotation_for_distance(
     let nv = v_perp.norm();
     let theta0 = rotation_onto(axis, &u_perp, &v_perp);
     if nu * nv < DEGENERATE {
-        return DistanceSolution { plus_rad: theta0, minus_rad: theta0, exact: false };
+        return DistanceSolution {
+            plus_rad: theta0,
+            minus_rad: theta0,
+            exact: false,
+        };
     }
     let d_par = u_par - v_par;
     let cos_delta = (d_par * d_par + nu * nu + nv * nv - distance * distance) / (2.0 * nu * nv);
     let exact = (-1.0..=1.0).contains(&cos_delta);
     let delta = cos_delta.clamp(-1.0, 1.0).acos();
-    DistanceSolution { plus_rad: theta0 + delta, minus_rad: theta0 - delta, exact }
+    DistanceSolution {
+        plus_rad: theta0 + delta,
+        minus_rad: theta0 - delta,
+        exact,
+    }
 }
 
 /// Subproblem 2: the angle pairs (θ₁, θ₂) with `R(axis1, θ₁) · R(axis2, θ₂) · x = y`, for two
@@ -89,16 +97,23 @@ pub fn two_axis_rotation(
     if cross_sq < DEGENERATE || denom.abs() < DEGENERATE {
         // Parallel axes: a single rotation about axis1 does the work.
         let t = rotation_onto(axis1, x, y);
-        return TwoAxisSolution { solutions: [(t, 0.0), (t, 0.0)], exact: false };
+        return TwoAxisSolution {
+            solutions: [(t, 0.0), (t, 0.0)],
+            exact: false,
+        };
     }
     let alpha = (axis1.dot(y) - a * axis2.dot(x)) / denom;
     let beta = (axis2.dot(x) - a * axis1.dot(y)) / denom;
-    let gamma_sq = (x.norm_squared() - alpha * alpha - beta * beta - 2.0 * alpha * beta * a) / cross_sq;
+    let gamma_sq =
+        (x.norm_squared() - alpha * alpha - beta * beta - 2.0 * alpha * beta * a) / cross_sq;
     let exact = gamma_sq >= -1e-12;
     let gamma = gamma_sq.max(0.0).sqrt();
     let base = axis1 * alpha + axis2 * beta;
     let solve = |z: Vector3<f64>| (rotation_onto(axis1, &z, y), rotation_onto(axis2, x, &z));
-    TwoAxisSolution { solutions: [solve(base + cross * gamma), solve(base - cross * gamma)], exact }
+    TwoAxisSolution {
+        solutions: [solve(base + cross * gamma), solve(base - cross * gamma)],
+        exact,
+    }
 }
 
 #[cfg(test)]
@@ -133,7 +148,11 @@ mod tests {
             let y2 = rot(&a1, s1) * rot(&a2, s2) * x;
             assert!((y2 - y).norm() < 1e-12);
         }
-        assert!(s.solutions.iter().any(|&(s1, s2)| (s1 - t1).abs() < 1e-9 && (s2 - t2).abs() < 1e-9));
+        assert!(
+            s.solutions
+                .iter()
+                .any(|&(s1, s2)| (s1 - t1).abs() < 1e-9 && (s2 - t2).abs() < 1e-9)
+        );
     }
 
     #[test]

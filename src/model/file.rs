@@ -67,7 +67,9 @@ const SERVO_KEYS: [&str; 7] = [
 /// Reads and validates `robot.toml`, reporting every problem.
 pub(super) fn read(path: &Path) -> Result<Description, Problems> {
     let mut rd = Reader::new(path);
-    let Some(root) = rd.parse_file() else { return Err(Problems(rd.take())) };
+    let Some(root) = rd.parse_file() else {
+        return Err(Problems(rd.take()));
+    };
     let d = describe(&mut rd, &root);
     match d {
         Some(d) if rd.is_clean() => Ok(d),
@@ -86,18 +88,42 @@ fn describe(rd: &mut Reader, root: &Table) -> Option<Description> {
         None => (None, None),
     };
     let frames = rd.table(root, "", "frames").and_then(|t| frames(rd, t));
-    let servo_types = rd.table(root, "", "servos").map(|t| servo_types(rd, t)).unwrap_or_default();
-    let joints = rd.table(root, "", "joints").and_then(|t| joints(rd, t, &servo_types));
+    let servo_types = rd
+        .table(root, "", "servos")
+        .map(|t| servo_types(rd, t))
+        .unwrap_or_default();
+    let joints = rd
+        .table(root, "", "joints")
+        .and_then(|t| joints(rd, t, &servo_types));
     let (joint_names, servos) = joints?;
-    Some(Description { name: name?, urdf_file: urdf_file?, frames: frames?, joint_names, servos })
+    Some(Description {
+        name: name?,
+        urdf_file: urdf_file?,
+        frames: frames?,
+        joint_names,
+        servos,
+    })
 }
 
 fn frames(rd: &mut Reader, t: &Table) -> Option<FrameNames> {
     rd.unknown_keys(t, "frames", &FRAME_KEYS);
     let mut get = |k: &str| rd.string(t, "frames", k);
-    let (l_sole, r_sole, l_hand, r_hand, head, imu) =
-        (get("l_sole"), get("r_sole"), get("l_hand"), get("r_hand"), get("head"), get("imu"));
-    Some(FrameNames { l_sole: l_sole?, r_sole: r_sole?, l_hand: l_hand?, r_hand: r_hand?, head: head?, imu: imu? })
+    let (l_sole, r_sole, l_hand, r_hand, head, imu) = (
+        get("l_sole"),
+        get("r_sole"),
+        get("l_hand"),
+        get("r_hand"),
+        get("head"),
+        get("imu"),
+    );
+    Some(FrameNames {
+        l_sole: l_sole?,
+        r_sole: r_sole?,
+        l_hand: l_hand?,
+        r_hand: r_hand?,
+        head: head?,
+        imu: imu?,
+    })
 }
 
 fn servo_types(rd: &mut Reader, t: &Table) -> BTreeMap<String, ServoModel> {
@@ -147,11 +173,19 @@ fn joints(
     for role in Role::ALL {
         let path = join("joints", role.key());
         let Some(entry) = t.get(role.key()) else {
-            rd.report(&path, "", "missing role: every one of the 20 roles must be mapped to a URDF joint");
+            rd.report(
+                &path,
+                "",
+                "missing role: every one of the 20 roles must be mapped to a URDF joint",
+            );
             continue;
         };
         let Some(entry) = entry.as_table() else {
-            rd.report(&path, entry, "expected { urdf = \"<joint>\", servo = \"<type>\" }");
+            rd.report(
+                &path,
+                entry,
+                "expected { urdf = \"<joint>\", servo = \"<type>\" }",
+            );
             continue;
         };
         rd.unknown_keys(entry, &path, &["urdf", "servo"]);
@@ -159,7 +193,11 @@ fn joints(
         if let Some(servo) = rd.string(entry, &path, "servo") {
             match servo_types.get(&servo) {
                 Some(m) => servos[role.index()] = Some(*m),
-                None => rd.report(&join(&path, "servo"), &servo, "no such servo type in [servos]"),
+                None => rd.report(
+                    &join(&path, "servo"),
+                    &servo,
+                    "no such servo type in [servos]",
+                ),
             }
         }
         names[role.index()] = urdf;
@@ -169,10 +207,17 @@ fn joints(
         if let Some(n) = name
             && let Some(prev) = dup.insert(n.clone(), *role)
         {
-            rd.report(&join(&join("joints", role.key()), "urdf"), n, format!("already mapped to role {}", prev.key()));
+            rd.report(
+                &join(&join("joints", role.key()), "urdf"),
+                n,
+                format!("already mapped to role {}", prev.key()),
+            );
         }
     }
     let names: Vec<String> = names.into_iter().collect::<Option<_>>()?;
     let servos: Vec<ServoModel> = servos.into_iter().collect::<Option<_>>()?;
-    Some((JointArray(names.try_into().ok()?), JointArray(servos.try_into().ok()?)))
+    Some((
+        JointArray(names.try_into().ok()?),
+        JointArray(servos.try_into().ok()?),
+    ))
 }

@@ -40,7 +40,7 @@ impl JointLimits {
         if angle_rad.is_nan() {
             0.5 * (self.lower_rad + self.upper_rad)
         } else {
-            angle_rad.clamp(self.lower_rad, self.upper_rad)
+            angle_rad.min(self.upper_rad).max(self.lower_rad)
         }
     }
 }
@@ -70,14 +70,22 @@ pub const ROBOTS_DIR: &str = "robots";
 impl RobotModel {
     /// Loads `robots/<name>/` from the crate's bundled models.
     pub fn bundled(name: &str) -> Result<RobotModel, Problems> {
-        RobotModel::load(&Path::new(env!("CARGO_MANIFEST_DIR")).join(ROBOTS_DIR).join(name))
+        RobotModel::load(
+            &Path::new(env!("CARGO_MANIFEST_DIR"))
+                .join(ROBOTS_DIR)
+                .join(name),
+        )
     }
 
     /// Loads and validates the robot in directory `dir` (`robot.toml` + the URDF it names).
     pub fn load(dir: &Path) -> Result<RobotModel, Problems> {
         let description = file::read(&dir.join("robot.toml"))?;
         let urdf_path = dir.join(&description.urdf_file);
-        let urdf::Parsed { robot, limits, kinematics } = urdf::build(&urdf_path, &description)?;
+        let urdf::Parsed {
+            robot,
+            limits,
+            kinematics,
+        } = urdf::build(&urdf_path, &description)?;
         Ok(RobotModel {
             name: description.name,
             dir: dir.to_path_buf(),

@@ -31,7 +31,10 @@ fn is_movable(j: &Joint) -> bool {
 
 /// Parses the URDF at `path`, validates it against the description and builds the kinematics.
 pub(super) fn build(path: &Path, d: &Description) -> Result<Parsed, Problems> {
-    let toml_path = path.parent().map(|p| p.join("robot.toml")).unwrap_or_default();
+    let toml_path = path
+        .parent()
+        .map(|p| p.join("robot.toml"))
+        .unwrap_or_default();
     let mut urdf_rd = Reader::new(path);
     let mut toml_rd = Reader::new(&toml_path);
     let text = std::fs::read_to_string(path).map_err(|e| {
@@ -54,29 +57,46 @@ pub(super) fn build(path: &Path, d: &Description) -> Result<Parsed, Problems> {
     check_joints(&mut urdf_rd, &robot, d);
     let tree = Tree::new(&robot);
     let limits = joint_limits(&mut toml_rd, &robot, d);
-    let kinematics = limits.as_ref().and_then(|l| kinematics(&mut toml_rd, &tree, d, l));
+    let kinematics = limits
+        .as_ref()
+        .and_then(|l| kinematics(&mut toml_rd, &tree, d, l));
     let mut problems = urdf_rd.take();
     problems.extend(toml_rd.take());
     match (limits, kinematics) {
-        (Some(limits), Some(kinematics)) if problems.is_empty() => Ok(Parsed { robot, limits, kinematics }),
+        (Some(limits), Some(kinematics)) if problems.is_empty() => Ok(Parsed {
+            robot,
+            limits,
+            kinematics,
+        }),
         _ => Err(Problems(problems)),
     }
 }
 
 fn check_links(rd: &mut Reader, robot: &Robot) {
-    let movable_children: Vec<&str> =
-        robot.joints.iter().filter(|j| is_movable(j)).map(|j| j.child.link.as_str()).collect();
+    let movable_children: Vec<&str> = robot
+        .joints
+        .iter()
+        .filter(|j| is_movable(j))
+        .map(|j| j.child.link.as_str())
+        .collect();
     for link in &robot.links {
         let mass = link.inertial.mass.value;
-        let needs_mass = !link.collision.is_empty() || movable_children.contains(&link.name.as_str());
+        let needs_mass =
+            !link.collision.is_empty() || movable_children.contains(&link.name.as_str());
         let key = format!("link {} inertial mass", link.name);
         if !mass.is_finite() || mass < 0.0 || (needs_mass && mass <= 0.0) {
-            rd.report(&key, mass, "mass must be > 0 kg for a link that moves or collides");
+            rd.report(
+                &key,
+                mass,
+                "mass must be > 0 kg for a link that moves or collides",
+            );
             continue;
         }
         if mass > 0.0 {
             let i = &link.inertial.inertia;
-            let m = Matrix3::new(i.ixx, i.ixy, i.ixz, i.ixy, i.iyy, i.iyz, i.ixz, i.iyz, i.izz);
+            let m = Matrix3::new(
+                i.ixx, i.ixy, i.ixz, i.ixy, i.iyy, i.iyz, i.ixz, i.iyz, i.izz,
+            );
             let ok = m.iter().all(|v| v.is_finite())
                 && m.symmetric_eigenvalues().iter().all(|&e| e > 0.0)
                 && i.ixx + i.iyy >= i.izz
@@ -85,7 +105,10 @@ fn check_links(rd: &mut Reader, robot: &Robot) {
             if !ok {
                 rd.report(
                     &format!("link {} inertial inertia", link.name),
-                    format!("[{} {} {} {} {} {}]", i.ixx, i.iyy, i.izz, i.ixy, i.ixz, i.iyz),
+                    format!(
+                        "[{} {} {} {} {} {}]",
+                        i.ixx, i.iyy, i.izz, i.ixy, i.ixz, i.iyz
+                    ),
                     "inertia must be positive definite and satisfy the triangle inequality",
                 );
             }
@@ -100,20 +123,36 @@ fn check_joints(rd: &mut Reader, robot: &Robot, d: &Description) {
             JointType::Fixed => continue,
             JointType::Revolute | JointType::Continuous => {}
             ref other => {
-                rd.report(&key, format!("{other:?}"), "only revolute and fixed joints are supported");
+                rd.report(
+                    &key,
+                    format!("{other:?}"),
+                    "only revolute and fixed joints are supported",
+                );
                 continue;
             }
         }
         if !d.joint_names.0.contains(&j.name) {
-            rd.report(&key, "", "movable joint is not mapped to any role in robot.toml [joints]");
+            rd.report(
+                &key,
+                "",
+                "movable joint is not mapped to any role in robot.toml [joints]",
+            );
         }
         let a = j.axis.xyz;
         if !(a.iter().all(|v| v.is_finite()) && Vector3::new(a[0], a[1], a[2]).norm() > 1e-9) {
-            rd.report(&format!("{key} axis"), format!("{:?}", a.0), "axis must be a finite non-zero vector");
+            rd.report(
+                &format!("{key} axis"),
+                format!("{:?}", a.0),
+                "axis must be a finite non-zero vector",
+            );
         }
         let l = &j.limit;
         if !(l.lower.is_finite() && l.upper.is_finite()) {
-            rd.report(&format!("{key} limit"), format!("[{}, {}]", l.lower, l.upper), "limits must be finite");
+            rd.report(
+                &format!("{key} limit"),
+                format!("[{}, {}]", l.lower, l.upper),
+                "limits must be finite",
+            );
         } else if l.lower >= l.upper {
             rd.report(
                 &format!("{key} limit"),
@@ -122,20 +161,44 @@ fn check_joints(rd: &mut Reader, robot: &Robot, d: &Description) {
             );
         }
         if !(l.effort > 0.0 && l.effort.is_finite()) {
-            rd.report(&format!("{key} limit effort"), l.effort, "effort must be > 0 N·m");
+            rd.report(
+                &format!("{key} limit effort"),
+                l.effort,
+                "effort must be > 0 N·m",
+            );
         }
         if !(l.velocity > 0.0 && l.velocity.is_finite()) {
-            rd.report(&format!("{key} limit velocity"), l.velocity, "velocity must be > 0 rad/s");
+            rd.report(
+                &format!("{key} limit velocity"),
+                l.velocity,
+                "velocity must be > 0 rad/s",
+            );
         }
     }
 }
 
-fn joint_limits(rd: &mut Reader, robot: &Robot, d: &Description) -> Option<JointArray<JointLimits>> {
-    let mut out = JointArray::splat(JointLimits { lower_rad: 0.0, upper_rad: 0.0, effort_nm: 0.0, velocity_rad_s: 0.0 });
+fn joint_limits(
+    rd: &mut Reader,
+    robot: &Robot,
+    d: &Description,
+) -> Option<JointArray<JointLimits>> {
+    let mut out = JointArray::splat(JointLimits {
+        lower_rad: 0.0,
+        upper_rad: 0.0,
+        effort_nm: 0.0,
+        velocity_rad_s: 0.0,
+    });
     let mut ok = true;
     for role in Role::ALL {
         let name = &d.joint_names[role];
         match robot.joints.iter().find(|j| &j.name == name) {
+            Some(j)
+                if is_movable(j)
+                    && j.limit.lower.partial_cmp(&j.limit.upper)
+                        != Some(std::cmp::Ordering::Less) =>
+            {
+                ok = false
+            }
             Some(j) if is_movable(j) => {
                 out[role] = JointLimits {
                     lower_rad: j.limit.lower,
@@ -145,11 +208,19 @@ fn joint_limits(rd: &mut Reader, robot: &Robot, d: &Description) -> Option<Joint
                 };
             }
             Some(_) => {
-                rd.report(&format!("joints.{}.urdf", role.key()), name, "URDF joint is not revolute");
+                rd.report(
+                    &format!("joints.{}.urdf", role.key()),
+                    name,
+                    "URDF joint is not revolute",
+                );
                 ok = false;
             }
             None => {
-                rd.report(&format!("joints.{}.urdf", role.key()), name, "no joint of that name in the URDF");
+                rd.report(
+                    &format!("joints.{}.urdf", role.key()),
+                    name,
+                    "no joint of that name in the URDF",
+                );
                 ok = false;
             }
         }
@@ -164,7 +235,13 @@ struct Tree<'a> {
 
 impl<'a> Tree<'a> {
     fn new(robot: &'a Robot) -> Tree<'a> {
-        Tree { parent_joint: robot.joints.iter().map(|j| (j.child.link.as_str(), j)).collect() }
+        Tree {
+            parent_joint: robot
+                .joints
+                .iter()
+                .map(|j| (j.child.link.as_str(), j))
+                .collect(),
+        }
     }
 
     /// Joints from the root down to `link`, or `None` if `link` is not in the tree (or loops).
@@ -195,15 +272,30 @@ fn chain<const N: usize>(
 ) -> Option<Chain<N>> {
     let key = format!("frames.{frame_key}");
     let Some(path) = tree.path(frame) else {
-        rd.report(&key, frame, "no such link in the URDF (or the link tree has a loop)");
+        rd.report(
+            &key,
+            frame,
+            "no such link in the URDF (or the link tree has a loop)",
+        );
         return None;
     };
-    if path.is_empty() && !tree.parent_joint.is_empty() && tree.parent_joint.values().all(|j| j.parent.link != frame) {
+    if path.is_empty()
+        && !tree.parent_joint.is_empty()
+        && tree.parent_joint.values().all(|j| j.parent.link != frame)
+    {
         rd.report(&key, frame, "no such link in the URDF");
         return None;
     }
-    let movable: Vec<&str> = path.iter().filter(|j| is_movable(j)).map(|j| j.name.as_str()).collect();
-    let expected: Vec<&str> = limb.roles().iter().map(|r| d.joint_names[*r].as_str()).collect();
+    let movable: Vec<&str> = path
+        .iter()
+        .filter(|j| is_movable(j))
+        .map(|j| j.name.as_str())
+        .collect();
+    let expected: Vec<&str> = limb
+        .roles()
+        .iter()
+        .map(|r| d.joint_names[*r].as_str())
+        .collect();
     if movable != expected {
         rd.report(
             &key,
@@ -231,25 +323,42 @@ fn chain<const N: usize>(
             });
         }
     }
-    Some(Chain { screws: screws.try_into().ok()?, home: world })
+    Some(Chain {
+        screws: screws.try_into().ok()?,
+        home: world,
+    })
 }
 
-fn fixed_frame(rd: &mut Reader, tree: &Tree, frame_key: &str, frame: &str) -> Option<Isometry3<f64>> {
+fn fixed_frame(
+    rd: &mut Reader,
+    tree: &Tree,
+    frame_key: &str,
+    frame: &str,
+) -> Option<Isometry3<f64>> {
     let key = format!("frames.{frame_key}");
     let Some(path) = tree.path(frame) else {
         rd.report(&key, frame, "no such link in the URDF");
         return None;
     };
     if path.iter().any(|j| is_movable(j)) {
-        rd.report(&key, frame, "the IMU frame must be fixed to the torso (no movable joint above it)");
+        rd.report(
+            &key,
+            frame,
+            "the IMU frame must be fixed to the torso (no movable joint above it)",
+        );
         return None;
     }
-    Some(path.iter().fold(Isometry3::identity(), |w, j| w * pose(&j.origin)))
+    Some(
+        path.iter()
+            .fold(Isometry3::identity(), |w, j| w * pose(&j.origin)),
+    )
 }
 
 /// A small deterministic sequence in [0, 1) for the load-time self-test.
 fn unit_sequence(seed: &mut u64) -> f64 {
-    *seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+    *seed = seed
+        .wrapping_mul(6364136223846793005)
+        .wrapping_add(1442695040888963407);
     (*seed >> 11) as f64 / (1u64 << 53) as f64
 }
 
@@ -282,7 +391,12 @@ fn self_test<const N: usize>(
     Ok(())
 }
 
-fn kinematics(rd: &mut Reader, tree: &Tree, d: &Description, limits: &JointArray<JointLimits>) -> Option<Kinematics> {
+fn kinematics(
+    rd: &mut Reader,
+    tree: &Tree,
+    d: &Description,
+    limits: &JointArray<JointLimits>,
+) -> Option<Kinematics> {
     let f = &d.frames;
     let ll = chain::<6>(rd, tree, d, limits, Limb::LeftLeg, "l_sole", &f.l_sole);
     let rl = chain::<6>(rd, tree, d, limits, Limb::RightLeg, "r_sole", &f.r_sole);
@@ -291,18 +405,30 @@ fn kinematics(rd: &mut Reader, tree: &Tree, d: &Description, limits: &JointArray
     let head = chain::<2>(rd, tree, d, limits, Limb::Head, "head", &f.head);
     let imu = fixed_frame(rd, tree, "imu", &f.imu);
     let mut legs = [None, None];
-    for ((slot, c), (limb, key)) in legs.iter_mut().zip([ll, rl]).zip([(Limb::LeftLeg, "l_sole"), (Limb::RightLeg, "r_sole")]) {
+    for ((slot, c), (limb, key)) in legs
+        .iter_mut()
+        .zip([ll, rl])
+        .zip([(Limb::LeftLeg, "l_sole"), (Limb::RightLeg, "r_sole")])
+    {
         let Some(c) = c else { continue };
         match LegIk::new(c) {
             Ok(ik) => match self_test(&c, |t| ik.solve(t), true) {
                 Ok(()) => *slot = Some(ik),
                 Err(e) => rd.report(&format!("frames.{key}"), limb.name(), e),
             },
-            Err(e) => rd.report(&format!("frames.{key}"), limb.name(), format!("leg chain the IK cannot handle: {e}")),
+            Err(e) => rd.report(
+                &format!("frames.{key}"),
+                limb.name(),
+                format!("leg chain the IK cannot handle: {e}"),
+            ),
         }
     }
     let mut arms = [None, None];
-    for ((slot, c), (limb, key)) in arms.iter_mut().zip([la, ra]).zip([(Limb::LeftArm, "l_hand"), (Limb::RightArm, "r_hand")]) {
+    for ((slot, c), (limb, key)) in arms
+        .iter_mut()
+        .zip([la, ra])
+        .zip([(Limb::LeftArm, "l_hand"), (Limb::RightArm, "r_hand")])
+    {
         let Some(c) = c else { continue };
         let ik = ArmIk::new(c);
         match self_test(&c, |t| ik.solve(t), false) {

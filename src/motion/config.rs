@@ -12,7 +12,9 @@ use std::path::Path;
 
 use toml::Table;
 
-use super::params::{Back, Descend, Front, ParamSet, ParamSpec, Rise, Side, Stabilizer, Stance, Walkready};
+use super::params::{
+    Back, Descend, Front, ParamSet, ParamSpec, Rise, Side, Stabilizer, Stance, Walkready,
+};
 use crate::problems::{Problems, Reader, join};
 
 /// Every section in file order, with its declarations.
@@ -95,14 +97,18 @@ impl MotionConfig {
     /// Loads and validates `path`.
     pub fn load(path: &Path) -> Result<MotionConfig, Problems> {
         let mut rd = Reader::new(path);
-        let Some(root) = rd.parse_file() else { return Err(Problems(rd.take())) };
+        let Some(root) = rd.parse_file() else {
+            return Err(Problems(rd.take()));
+        };
         Self::from_table(&mut rd, &root)
     }
 
     /// Parses and validates `text` as if read from `path` (for messages).
     pub fn parse(path: &Path, text: &str) -> Result<MotionConfig, Problems> {
         let mut rd = Reader::new(path);
-        let Some(root) = rd.parse_str(text) else { return Err(Problems(rd.take())) };
+        let Some(root) = rd.parse_str(text) else {
+            return Err(Problems(rd.take()));
+        };
         Self::from_table(&mut rd, &root)
     }
 
@@ -111,7 +117,9 @@ impl MotionConfig {
         rd.unknown_keys(root, "", &names);
         let mut entries = Vec::new();
         for (section, specs) in SECTIONS {
-            let Some(table) = rd.table(root, "", section) else { continue };
+            let Some(table) = rd.table(root, "", section) else {
+                continue;
+            };
             let keys: Vec<&str> = specs.iter().map(|s| s.key).collect();
             rd.unknown_keys(table, section, &keys);
             for spec in specs {
@@ -120,7 +128,11 @@ impl MotionConfig {
                 }
             }
         }
-        if rd.is_clean() { Ok(MotionConfig { entries }) } else { Err(Problems(rd.take())) }
+        if rd.is_clean() {
+            Ok(MotionConfig { entries })
+        } else {
+            Err(Problems(rd.take()))
+        }
     }
 
     /// Every parameter, in file order.
@@ -142,7 +154,13 @@ impl MotionConfig {
             .find(|e| e.section == section && e.spec.key == key)
             .ok_or_else(|| OverrideError::Unknown(name.clone()))?;
         if !(value.is_finite() && value >= e.min && value <= e.max) {
-            return Err(OverrideError::OutOfRange { name, value, min: e.min, max: e.max, unit: e.spec.unit.symbol() });
+            return Err(OverrideError::OutOfRange {
+                name,
+                value,
+                min: e.min,
+                max: e.max,
+                unit: e.spec.unit.symbol(),
+            });
         }
         e.value = value;
         Ok(())
@@ -163,39 +181,74 @@ impl MotionConfig {
     }
 
     fn typed<P: ParamSet>(&self) -> P {
-        let si: Vec<f64> = self.section(P::SECTION).map(|e| e.spec.unit.to_si(e.value)).collect();
+        let si: Vec<f64> = self
+            .section(P::SECTION)
+            .map(|e| e.spec.unit.to_si(e.value))
+            .collect();
         P::from_si(&si)
     }
 }
 
-fn read_entry(rd: &mut Reader, table: &Table, section: &'static str, spec: &ParamSpec) -> Option<Entry> {
+fn read_entry(
+    rd: &mut Reader,
+    table: &Table,
+    section: &'static str,
+    spec: &ParamSpec,
+) -> Option<Entry> {
     let path = join(section, spec.key);
-    let Some(t) = rd.table(table, section, spec.key) else { return None };
+    let t = rd.table(table, section, spec.key)?;
     rd.unknown_keys(t, &path, &["value", "unit", "min", "max"]);
     let unit = rd.string(t, &path, "unit");
-    let (value, min, max) = (rd.number(t, &path, "value"), rd.number(t, &path, "min"), rd.number(t, &path, "max"));
+    let (value, min, max) = (
+        rd.number(t, &path, "value"),
+        rd.number(t, &path, "min"),
+        rd.number(t, &path, "max"),
+    );
     if let Some(u) = &unit
         && u != spec.unit.symbol()
     {
-        rd.report(&join(&path, "unit"), u, format!("wrong unit: expected \"{}\"", spec.unit.symbol()));
+        rd.report(
+            &join(&path, "unit"),
+            u,
+            format!("wrong unit: expected \"{}\"", spec.unit.symbol()),
+        );
     }
     let (value, min, max) = (value?, min?, max?);
     let mut ok = true;
     if min >= max {
-        rd.report(&path, format!("min {min}, max {max}"), "min must be below max");
+        rd.report(
+            &path,
+            format!("min {min}, max {max}"),
+            "min must be below max",
+        );
         ok = false;
     }
     if min < spec.hard_min || max > spec.hard_max {
         rd.report(
             &path,
             format!("min {min}, max {max}"),
-            format!("bounds must lie within [{}, {}] {}", spec.hard_min, spec.hard_max, spec.unit.symbol()),
+            format!(
+                "bounds must lie within [{}, {}] {}",
+                spec.hard_min,
+                spec.hard_max,
+                spec.unit.symbol()
+            ),
         );
         ok = false;
     }
     if !(min..=max).contains(&value) {
-        rd.report(&join(&path, "value"), value, format!("outside its own range [{min}, {max}]"));
+        rd.report(
+            &join(&path, "value"),
+            value,
+            format!("outside its own range [{min}, {max}]"),
+        );
         ok = false;
     }
-    (ok && unit.is_some()).then_some(Entry { section, spec: *spec, value, min, max })
+    (ok && unit.is_some()).then_some(Entry {
+        section,
+        spec: *spec,
+        value,
+        min,
+        max,
+    })
 }

@@ -15,7 +15,9 @@ mod params;
 mod plan;
 
 pub use config::{Entry, MotionConfig, MotionParams, OverrideError, SECTIONS};
-pub use params::{Back, Descend, Front, ParamSet, ParamSpec, Rise, Side, Stabilizer, Stance, Unit, Walkready};
+pub use params::{
+    Back, Descend, Front, ParamSet, ParamSpec, Rise, Side, Stabilizer, Stance, Unit, Walkready,
+};
 pub use plan::{Keyframe, MAX_PHASES, MotionPlan, Phase, PlanBuilder, StartPose, Targets, mirror};
 
 use crate::spline::SplineError;
@@ -42,8 +44,15 @@ pub enum Motion {
 
 impl Motion {
     /// Every motion.
-    pub const ALL: [Motion; 7] =
-        [Motion::Front, Motion::Back, Motion::SideLeft, Motion::SideRight, Motion::Rise, Motion::Descend, Motion::Walkready];
+    pub const ALL: [Motion; 7] = [
+        Motion::Front,
+        Motion::Back,
+        Motion::SideLeft,
+        Motion::SideRight,
+        Motion::Rise,
+        Motion::Descend,
+        Motion::Walkready,
+    ];
 
     /// Lowercase name (CLI and messages).
     pub const fn name(self) -> &'static str {
@@ -65,7 +74,10 @@ impl Motion {
 
     /// Whether this motion stands the robot up from the ground.
     pub const fn is_stand_up(self) -> bool {
-        matches!(self, Motion::Front | Motion::Back | Motion::SideLeft | Motion::SideRight)
+        matches!(
+            self,
+            Motion::Front | Motion::Back | Motion::SideLeft | Motion::SideRight
+        )
     }
 
     /// The `motions.toml` sections whose parameters shape this motion.

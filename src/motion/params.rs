@@ -34,12 +34,20 @@ impl Unit {
 
     /// File value → SI value.
     pub fn to_si(self, v: f64) -> f64 {
-        if self == Unit::Degrees { v.to_radians() } else { v }
+        if self == Unit::Degrees {
+            v.to_radians()
+        } else {
+            v
+        }
     }
 
     /// SI value → file value.
     pub fn from_si(self, v: f64) -> f64 {
-        if self == Unit::Degrees { v.to_degrees() } else { v }
+        if self == Unit::Degrees {
+            v.to_degrees()
+        } else {
+            v
+        }
     }
 }
 

@@ -86,7 +86,11 @@ impl MotionPlan {
 
     /// Goals at `t_s` (clamped to the plan).
     pub fn sample(&self, t_s: f64) -> Targets {
-        let phase = self.phases().iter().position(|p| t_s < p.end_s).unwrap_or(self.phase_count.saturating_sub(1));
+        let phase = self
+            .phases()
+            .iter()
+            .position(|p| t_s < p.end_s)
+            .unwrap_or(self.phase_count.saturating_sub(1));
         let iso = |s: &PoseSpline| Pose6::from_array(s.position(t_s)).to_isometry();
         Targets {
             r_sole: iso(&self.r_sole),
@@ -161,8 +165,15 @@ impl PlanBuilder {
             l_sole_in_r: PoseSpline::new(0.0, start.l_sole_in_r.to_array())?,
             l_hand: PoseSpline::new(0.0, start.l_hand.to_array())?,
             r_hand: PoseSpline::new(0.0, start.r_hand.to_array())?,
-            head: [Spline::new(Knot::rest(0.0, start.head_rad[0]))?, Spline::new(Knot::rest(0.0, start.head_rad[1]))?],
-            phases: [Phase { name: "", end_s: 0.0, stabilized: false }; MAX_PHASES],
+            head: [
+                Spline::new(Knot::rest(0.0, start.head_rad[0]))?,
+                Spline::new(Knot::rest(0.0, start.head_rad[1]))?,
+            ],
+            phases: [Phase {
+                name: "",
+                end_s: 0.0,
+                stabilized: false,
+            }; MAX_PHASES],
             phase_count: 0,
         };
         Ok(PlanBuilder { plan, t_s: 0.0 })
@@ -174,9 +185,19 @@ impl PlanBuilder {
     }
 
     /// Appends a phase of `duration_s` ending in keyframe `k`.
-    pub fn phase(&mut self, name: &'static str, duration_s: f64, stabilized: bool, k: Keyframe) -> Result<(), SplineError> {
+    pub fn phase(
+        &mut self,
+        name: &'static str,
+        duration_s: f64,
+        stabilized: bool,
+        k: Keyframe,
+    ) -> Result<(), SplineError> {
         let end = self.t_s + duration_s;
-        let slot = self.plan.phases.get_mut(self.plan.phase_count).ok_or(SplineError::TooManyKnots)?;
+        let slot = self
+            .plan
+            .phases
+            .get_mut(self.plan.phase_count)
+            .ok_or(SplineError::TooManyKnots)?;
         let pairs = [
             (&mut self.plan.r_sole, k.r_sole),
             (&mut self.plan.l_sole_in_r, k.l_sole_in_r),
@@ -188,14 +209,23 @@ impl PlanBuilder {
                 spline.push_rest(end, p.to_array())?;
             }
         }
-        *slot = Phase { name, end_s: end, stabilized };
+        *slot = Phase {
+            name,
+            end_s: end,
+            stabilized,
+        };
         self.plan.phase_count += 1;
         self.t_s = end;
         Ok(())
     }
 
     /// Moves the head to pan/tilt `head_rad` over `duration_s`, starting at `at_s`.
-    pub fn head(&mut self, at_s: f64, duration_s: f64, head_rad: [f64; 2]) -> Result<(), SplineError> {
+    pub fn head(
+        &mut self,
+        at_s: f64,
+        duration_s: f64,
+        head_rad: [f64; 2],
+    ) -> Result<(), SplineError> {
         for (spline, goal) in self.plan.head.iter_mut().zip(head_rad) {
             let last = spline.last_knot();
             if at_s > last.t_s {

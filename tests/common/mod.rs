@@ -13,7 +13,8 @@ pub const ROBOTS: [&str; 3] = ["wolfgang", "darwin", "sigmaban"];
 /// A bundled robot and its motion parameters.
 pub fn load(robot: &str) -> (RobotModel, MotionConfig) {
     let model = RobotModel::bundled(robot).unwrap_or_else(|e| panic!("{robot}: {e}"));
-    let motions = MotionConfig::load(&model.dir.join("motions.toml")).unwrap_or_else(|e| panic!("{robot}: {e}"));
+    let motions = MotionConfig::load(&model.dir.join("motions.toml"))
+        .unwrap_or_else(|e| panic!("{robot}: {e}"));
     (model, motions)
 }
 
@@ -41,7 +42,12 @@ pub fn direction(motion: Motion) -> Direction {
 }
 
 /// A measurement: joints, the IMU (mounted as the model says) showing trunk orientation `trunk`.
-pub fn input(model: &RobotModel, t_ns: u64, joints: JointArray<f64>, trunk: UnitQuaternion<f64>) -> Input {
+pub fn input(
+    model: &RobotModel,
+    t_ns: u64,
+    joints: JointArray<f64>,
+    trunk: UnitQuaternion<f64>,
+) -> Input {
     Input {
         t_ns,
         joints_rad: joints,
@@ -52,6 +58,8 @@ pub fn input(model: &RobotModel, t_ns: u64, joints: JointArray<f64>, trunk: Unit
 
 /// A deterministic pseudo-random number in [0, 1).
 pub fn unit(seed: &mut u64) -> f64 {
-    *seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+    *seed = seed
+        .wrapping_mul(6364136223846793005)
+        .wrapping_add(1442695040888963407);
     (*seed >> 11) as f64 / (1u64 << 53) as f64
 }
