@@ -14,7 +14,6 @@ use upright::joints::{JointArray, Limb};
 use upright::kinematics::{Chain, LegIk};
 use upright::model::RobotModel;
 use upright::motion::{Motion, MotionConfig, MotionParams, StartPose};
-use upright::pose::Pose6;
 use upright::spline::PoseSpline;
 
 const ROBOTS: [&str; 3] = ["wolfgang", "darwin", "sigmaban"];
@@ -59,22 +58,7 @@ fn targets<const N: usize>(chain: &Chain<N>, seed: u64) -> Vec<Isometry3<f64>> {
 
 /// The plan-frame start pose of a robot with all joints at zero (clamped to the limits).
 fn zero_start_pose(model: &RobotModel) -> StartPose {
-    let q = model.clamp(&JointArray::splat(0.0));
-    let kin = &model.kinematics;
-    let f = kin.frames(&q);
-    let rel = |hand: &Isometry3<f64>, shoulder: Vector3<f64>| {
-        Pose6::from_isometry(&Isometry3::from_parts(
-            Translation3::from(hand.translation.vector - shoulder),
-            hand.rotation,
-        ))
-    };
-    StartPose {
-        r_sole: Pose6::from_isometry(&f.right_sole),
-        l_sole_in_r: Pose6::from_isometry(&(f.right_sole.inverse() * f.left_sole)),
-        l_hand: rel(&f.left_hand, kin.left_arm.shoulder_center()),
-        r_hand: rel(&f.right_hand, kin.right_arm.shoulder_center()),
-        head_rad: [0.0, 0.0],
-    }
+    StartPose::from_joints(&model.kinematics, &model.clamp(&JointArray::splat(0.0)))
 }
 
 fn bench_spline(c: &mut Criterion) {

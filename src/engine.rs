@@ -19,9 +19,8 @@ use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
 use crate::joints::{JointArray, Limb, Role};
 use crate::kinematics::{IkSolution, Kinematics, gather, scatter};
 use crate::model::{JointLimits, RobotModel};
-use crate::motion::{Motion, MotionParams, MotionPlan, StartPose};
+use crate::motion::{Motion, MotionParams, MotionPlan, StartPose, Targets};
 use crate::orientation::FusedAngles;
-use crate::pose::Pose6;
 use crate::spline::SplineError;
 use crate::stabilizer::{Stabilizer, StabilizerTerms};
 
@@ -250,40 +249,17 @@ impl Engine {
     /// Joint angles of the standing pose (the end of walkready), with every knee bent the
     /// natural way: a sensible initial pose for simulations and tests. Setup helper, not RT.
     pub fn stance_joints(&self) -> JointArray<f64> {
-        let start = self.start_pose(&self.clamp(&JointArray::splat(0.0)));
-        let mut q = self.clamp(&JointArray::splat(0.0));
+        let zero = self.clamp(&JointArray::splat(0.0));
+        let start = StartPose::from_joints(&self.kinematics, &zero);
         let Ok(plan) = Motion::Walkready.plan(&start, &self.params) else {
-            return q;
+            return zero;
         };
-        let t = plan.sample(plan.duration_s());
-        let k = &self.kinematics;
-        let hand = |rel: &Isometry3<f64>, shoulder: Vector3<f64>| {
-            Isometry3::from_parts(
-                Translation3::from(rel.translation.vector + shoulder),
-                rel.rotation,
-            )
-        };
-        scatter(
-            Limb::LeftLeg,
-            &k.left_leg.solve(&(t.r_sole * t.l_sole_in_r)).q_rad,
-            &mut q,
-        );
-        scatter(Limb::RightLeg, &k.right_leg.solve(&t.r_sole).q_rad, &mut q);
-        scatter(
-            Limb::LeftArm,
-            &k.left_arm
-                .solve(&hand(&t.l_hand, k.left_arm.shoulder_center()))
-                .q_rad,
-            &mut q,
-        );
-        scatter(
-            Limb::RightArm,
-            &k.right_arm
-                .solve(&hand(&t.r_hand, k.right_arm.shoulder_center()))
-                .q_rad,
-            &mut q,
-        );
-        self.clamp(&q)
+        let targets = plan.sample(plan.duration_s());
+        let mut mid = zero;
+        for r in Role::ALL {
+            mid[r] = 0.5 * (self.limits[r].lower_rad + self.limits[r].upper_rad);
+        }
+        self.solve_targets(&targets.r_sole, &targets, &mid).0
     }
 
     /// The output of the last tick.
@@ -394,7 +370,10 @@ impl Engine {
                 }
             },
         };
-        match motion.plan(&self.start_pose(&input.joints_rad), &self.params) {
+        match motion.plan(
+            &StartPose::from_joints(&self.kinematics, &input.joints_rad),
+            &self.params,
+        ) {
             Ok(plan) => {
                 self.plan = Some(plan);
                 self.out.goals_rad = self.clamp(&input.joints_rad);
@@ -426,24 +405,6 @@ impl Engine {
         }
     }
 
-    /// The measured pose in the plan's frames.
-    fn start_pose(&self, q: &JointArray<f64>) -> StartPose {
-        let f = self.kinematics.frames(q);
-        let rel = |hand: &Isometry3<f64>, shoulder: Vector3<f64>| {
-            Pose6::from_isometry(&Isometry3::from_parts(
-                Translation3::from(hand.translation.vector - shoulder),
-                hand.rotation,
-            ))
-        };
-        StartPose {
-            r_sole: Pose6::from_isometry(&f.right_sole),
-            l_sole_in_r: Pose6::from_isometry(&(f.right_sole.inverse() * f.left_sole)),
-            l_hand: rel(&f.left_hand, self.kinematics.left_arm.shoulder_center()),
-            r_hand: rel(&f.right_hand, self.kinematics.right_arm.shoulder_center()),
-            head_rad: [q[Role::HeadPan], q[Role::HeadTilt]],
-        }
-    }
-
     fn follow_plan(&mut self, input: &Input, trunk_in_world: &UnitQuaternion<f64>, dt_s: f64) {
         let Some(plan) = self.plan.as_ref() else {
             return;
@@ -468,38 +429,11 @@ impl Engine {
         } else {
             targets.r_sole
         };
-        let k = &self.kinematics;
-        let l_sole = r_sole * targets.l_sole_in_r;
-        let hand = |rel: &Isometry3<f64>, shoulder: Vector3<f64>| {
-            Isometry3::from_parts(
-                Translation3::from(rel.translation.vector + shoulder),
-                rel.rotation,
-            )
-        };
         // Equivalent IK solutions are resolved towards the previous goals, so that the goals
         // stay continuous (a motion starts from the measured pose with the measured branch).
-        let mut goals = self.out.goals_rad;
-        let ll = k
-            .left_leg
-            .solve_near(&l_sole, &gather(Limb::LeftLeg, &goals));
-        let rl = k
-            .right_leg
-            .solve_near(&r_sole, &gather(Limb::RightLeg, &goals));
-        let la = k.left_arm.solve_near(
-            &hand(&targets.l_hand, k.left_arm.shoulder_center()),
-            &gather(Limb::LeftArm, &goals),
-        );
-        let ra = k.right_arm.solve_near(
-            &hand(&targets.r_hand, k.right_arm.shoulder_center()),
-            &gather(Limb::RightArm, &goals),
-        );
-        scatter(Limb::LeftLeg, &ll.q_rad, &mut goals);
-        scatter(Limb::RightLeg, &rl.q_rad, &mut goals);
-        scatter(Limb::LeftArm, &la.q_rad, &mut goals);
-        scatter(Limb::RightArm, &ra.q_rad, &mut goals);
-        scatter(Limb::Head, &targets.head_rad, &mut goals);
-        self.out.goals_rad = self.clamp(&goals);
-        self.out.ik = ik_report(&ll, &rl, &la, &ra);
+        let (goals, ik) = self.solve_targets(&r_sole, &targets, &self.out.goals_rad);
+        self.out.goals_rad = goals;
+        self.out.ik = ik;
         if t >= duration && self.out.state != State::Standing {
             self.out.state = if self.out.state == State::SittingDown {
                 State::Holding
@@ -507,6 +441,45 @@ impl Engine {
                 State::Standing
             };
         }
+    }
+
+    /// Joint goals for `targets` with the right sole at `r_sole` (base frame); among equivalent
+    /// IK solutions those nearest `reference` are taken.
+    fn solve_targets(
+        &self,
+        r_sole: &Isometry3<f64>,
+        targets: &Targets,
+        reference: &JointArray<f64>,
+    ) -> (JointArray<f64>, IkReport) {
+        let k = &self.kinematics;
+        let hand = |rel: &Isometry3<f64>, shoulder: Vector3<f64>| {
+            Isometry3::from_parts(
+                Translation3::from(rel.translation.vector + shoulder),
+                rel.rotation,
+            )
+        };
+        let ll = k.left_leg.solve_near(
+            &(r_sole * targets.l_sole_in_r),
+            &gather(Limb::LeftLeg, reference),
+        );
+        let rl = k
+            .right_leg
+            .solve_near(r_sole, &gather(Limb::RightLeg, reference));
+        let la = k.left_arm.solve_near(
+            &hand(&targets.l_hand, k.left_arm.shoulder_center()),
+            &gather(Limb::LeftArm, reference),
+        );
+        let ra = k.right_arm.solve_near(
+            &hand(&targets.r_hand, k.right_arm.shoulder_center()),
+            &gather(Limb::RightArm, reference),
+        );
+        let mut goals = *reference;
+        scatter(Limb::LeftLeg, &ll.q_rad, &mut goals);
+        scatter(Limb::RightLeg, &rl.q_rad, &mut goals);
+        scatter(Limb::LeftArm, &la.q_rad, &mut goals);
+        scatter(Limb::RightArm, &ra.q_rad, &mut goals);
+        scatter(Limb::Head, &targets.head_rad, &mut goals);
+        (self.clamp(&goals), ik_report(&ll, &rl, &la, &ra))
     }
 
     fn clamp(&self, q: &JointArray<f64>) -> JointArray<f64> {

@@ -8,7 +8,10 @@
 //! RT contract: fixed-size and `Copy`; building and sampling allocate nothing and never panic.
 //! Building fails with a `Copy` [`SplineError`] (e.g. too many knots).
 
-use nalgebra::Isometry3;
+use nalgebra::{Isometry3, Translation3};
+
+use crate::joints::{JointArray, Role};
+use crate::kinematics::Kinematics;
 
 use crate::pose::Pose6;
 use crate::spline::{Knot, PoseSpline, Spline, SplineError};
@@ -40,6 +43,26 @@ pub struct StartPose {
     pub r_hand: Pose6,
     /// Head pan and tilt, rad.
     pub head_rad: [f64; 2],
+}
+
+impl StartPose {
+    /// The pose of a robot with joint angles `q` (forward kinematics), in the plan's frames.
+    pub fn from_joints(k: &Kinematics, q: &JointArray<f64>) -> StartPose {
+        let f = k.frames(q);
+        let rel = |hand: &Isometry3<f64>, shoulder: nalgebra::Vector3<f64>| {
+            Pose6::from_isometry(&Isometry3::from_parts(
+                Translation3::from(hand.translation.vector - shoulder),
+                hand.rotation,
+            ))
+        };
+        StartPose {
+            r_sole: Pose6::from_isometry(&f.right_sole),
+            l_sole_in_r: Pose6::from_isometry(&(f.right_sole.inverse() * f.left_sole)),
+            l_hand: rel(&f.left_hand, k.left_arm.shoulder_center()),
+            r_hand: rel(&f.right_hand, k.right_arm.shoulder_center()),
+            head_rad: [q[Role::HeadPan], q[Role::HeadTilt]],
+        }
+    }
 }
 
 /// Goals of every end-effector at one instant.
