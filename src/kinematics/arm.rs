@@ -14,12 +14,12 @@ use nalgebra::{Isometry3, Point3, Vector3};
 use super::chain::Chain;
 use super::leg::wrap_near;
 use super::refine::{Linearization, refine};
-use super::subproblems::{rotation_for_distance, two_axis_rotation};
+use super::subproblems::{line_meeting, rotation_for_distance, two_axis_rotation};
 use super::{IkSolution, REACH_TOLERANCE};
 
 /// Most Newton steps after the closed-form seed (a 3 × 3 step is cheap; a straight elbow is
 /// singular and converges slowly).
-pub const NEWTON_STEPS: usize = 12;
+pub const NEWTON_STEPS: usize = 30;
 /// Aim-point corrections of the closed-form seed.
 const SEED_PASSES: usize = 3;
 
@@ -31,34 +31,25 @@ pub struct ArmIk {
     shoulder_center: Vector3<f64>,
     /// Upper bound of the hand's distance from the shoulder centre, m.
     reach_m: f64,
+    /// Distance between the shoulder pitch and roll axes, m (0 when they meet).
+    shoulder_gap_m: f64,
 }
 
 impl ArmIk {
-    /// Precomputes the shoulder centre (midpoint of the closest points of the first two axes).
+    /// Precomputes the shoulder centre (midpoint of the closest points of the first two axes),
+    /// the axes' gap and the reach.
     pub fn new(chain: Chain<3>) -> ArmIk {
         let s = &chain.screws;
-        let w = s[0].point - s[1].point;
-        let (a, b, c, d, e) = (
-            1.0,
-            s[0].axis.dot(&s[1].axis),
-            1.0,
-            s[0].axis.dot(&w),
-            s[1].axis.dot(&w),
-        );
-        let den = a * c - b * b;
-        let shoulder_center = if den.abs() < 1e-12 {
-            s[0].point
-        } else {
-            let p1 = s[0].point + s[0].axis * ((b * e - c * d) / den);
-            let p2 = s[1].point + s[1].axis * ((a * e - b * d) / den);
-            (p1 + p2) * 0.5
-        };
+        let (shoulder_center, shoulder_gap_m) =
+            line_meeting(&s[0].point, &s[0].axis, &s[1].point, &s[1].axis);
         let elbow_to_hand = (chain.home.translation.vector - s[2].point).norm();
-        let reach_m = (s[2].point - shoulder_center).norm() + elbow_to_hand;
+        // Triangle inequality; the shoulder axes' gap covers the centre not lying on both axes.
+        let reach_m = (s[2].point - shoulder_center).norm() + elbow_to_hand + shoulder_gap_m;
         ArmIk {
             chain,
             shoulder_center,
             reach_m,
+            shoulder_gap_m,
         }
     }
 
@@ -94,19 +85,26 @@ impl ArmIk {
         if !goal.iter().all(|v| v.is_finite()) {
             return IkSolution::unreachable(self.chain.clamp(&[0.0; 3]));
         }
-        // Closed-form seeds first; a fixed grid over the joint ranges only if all of them stall
-        // at a singularity although the goal is within reach (bounded: 4 + 27 refinements).
-        // The reference (the previous goals) goes first: in a running motion it is one or two
-        // Newton steps from the answer. Beyond reach, only the best closed-form seed is tried.
-        let within_reach = (goal - self.shoulder_center).norm() <= self.reach_m;
-        let grid = (0..27).filter(|_| within_reach).map(|i| self.grid_seed(i));
-        let closed = self.closed_form(target, reference);
-        let closed_count = if within_reach { closed.len() } else { 1 };
-        let seeds = reference
-            .copied()
+        // Seeds in order: the reference (in a running motion the previous goals, one or two
+        // Newton steps from the answer), the best closed-form candidate, and only for a
+        // stand-alone solve of a goal within reach the other candidates and a fixed grid over the
+        // joint ranges (they rescue the rare seed that stalls at a singularity; bounded: 32).
+        let ranked = self.ranked_candidates(target, reference);
+        let exhaustive =
+            reference.is_none() && (goal - self.shoulder_center).norm() <= self.reach_m;
+        let rest = ranked
             .into_iter()
-            .chain(closed.into_iter().take(closed_count))
-            .chain(grid);
+            .skip(1)
+            .chain((0..27).map(|i| self.grid_seed(i)))
+            .filter(|_| exhaustive);
+        let first = ranked.first().map(|q| {
+            if reference.is_some() {
+                self.aimed(q, &goal)
+            } else {
+                *q
+            }
+        });
+        let seeds = reference.copied().into_iter().chain(first).chain(rest);
         let mut best: Option<IkSolution<3>> = None;
         for seed in seeds {
             let q = refine(
@@ -118,9 +116,7 @@ impl ArmIk {
             );
             let mut sol = IkSolution::evaluate(q, &self.chain.forward(&q), target);
             sol.reachable = sol.position_error_m <= REACH_TOLERANCE;
-            let better =
-                best.is_none_or(|b| sol.position_error_m < b.position_error_m - REACH_TOLERANCE);
-            if better {
+            if best.is_none_or(|b| sol.position_error_m < b.position_error_m - REACH_TOLERANCE) {
                 best = Some(sol);
             }
             if sol.reachable {
@@ -144,35 +140,53 @@ impl ArmIk {
         ([dp.x, dp.y, dp.z], jac)
     }
 
-    /// The closed-form candidates, best first (within limits, then nearest `reference`, then
-    /// closest in orientation).
-    fn closed_form(&self, target: &Isometry3<f64>, reference: Option<&[f64; 3]>) -> [[f64; 3]; 4] {
+    /// The four closed-form candidates, best first: within limits, then nearest `reference`
+    /// (continuity) or, without one, aimed and then closest to the target position and
+    /// orientation.
+    fn ranked_candidates(
+        &self,
+        target: &Isometry3<f64>,
+        reference: Option<&[f64; 3]>,
+    ) -> [[f64; 3]; 4] {
         let goal = target.translation.vector;
-        let mut candidates = [([0.0; 3], f64::INFINITY); 4];
-        for (i, slot) in candidates.iter_mut().enumerate() {
-            // Aim at a shifted goal so that the seed's own geometric error (non-intersecting
-            // shoulder axes) is cancelled: a fixed-point iteration on the aim point.
-            let mut aim = goal;
-            let mut q = self.branch(&aim, i);
-            for _ in 0..SEED_PASSES {
-                aim += goal - self.chain.forward(&q).translation.vector;
-                q = self.branch(&aim, i);
+        let mut ranked = self.candidates(&goal).map(|q| match reference {
+            Some(r) => (q, 1e3 * self.chain.violation(&q) + dist(&q, r)),
+            None => {
+                let q = self.aimed(&q, &goal);
+                let tip = self.chain.forward(&q);
+                let position_gap = (tip.translation.vector - goal).norm();
+                let orientation_gap = (target.rotation * tip.rotation.inverse()).angle();
+                (
+                    q,
+                    1e3 * self.chain.violation(&q) + 10.0 * position_gap + orientation_gap,
+                )
             }
-            let tip = self.chain.forward(&q);
-            let position_gap = (tip.translation.vector - goal).norm();
-            let orientation_gap = (target.rotation * tip.rotation.inverse()).angle();
-            let continuity =
-                reference.map_or(0.0, |r| q.iter().zip(r).map(|(a, b)| (a - b).abs()).sum());
-            *slot = (
-                q,
-                1e3 * self.chain.violation(&q)
-                    + 10.0 * position_gap
-                    + orientation_gap
-                    + 10.0 * continuity,
-            );
+        });
+        ranked.sort_by(|a, b| a.1.total_cmp(&b.1));
+        ranked.map(|(q, _)| q)
+    }
+
+    /// `q` re-solved on the same branch aiming at a shifted goal, so that the seed's own
+    /// geometric error (shoulder axes that miss each other) cancels: a fixed-point iteration on
+    /// the aim point. A no-op when the shoulder axes meet.
+    fn aimed(&self, q: &[f64; 3], goal: &Vector3<f64>) -> [f64; 3] {
+        if self.shoulder_gap_m < 1e-9 {
+            return *q;
         }
-        candidates.sort_by(|a, b| a.1.total_cmp(&b.1));
-        candidates.map(|(q, _)| q)
+        let branch_of = |c: &[[f64; 3]; 4]| {
+            c.iter()
+                .enumerate()
+                .min_by(|a, b| dist(a.1, q).total_cmp(&dist(b.1, q)))
+                .map_or(0, |(i, _)| i)
+        };
+        let branch = branch_of(&self.candidates(goal));
+        let mut aim = *goal;
+        let mut out = *q;
+        for _ in 0..SEED_PASSES {
+            aim += goal - self.chain.forward(&out).translation.vector;
+            out = self.candidates(&aim).get(branch).copied().unwrap_or(out);
+        }
+        out
     }
 
     /// Seed `i` (0–26) of a 3 × 3 × 3 grid over the middle of the joint ranges.
@@ -188,8 +202,8 @@ impl ArmIk {
         q
     }
 
-    /// Closed-form solution number `branch` (0–3: elbow sign × shoulder sign) aiming at `aim`.
-    fn branch(&self, aim: &Vector3<f64>, branch: usize) -> [f64; 3] {
+    /// The closed-form solutions for the ideal shoulder (elbow sign × shoulder sign).
+    fn candidates(&self, aim: &Vector3<f64>) -> [[f64; 3]; 4] {
         let s = &self.chain.screws;
         let center = self.shoulder_center;
         let hand_home = self.chain.home.translation.vector;
@@ -200,26 +214,30 @@ impl ArmIk {
             &center,
             (aim - center).norm(),
         );
-        let elbow_angle = if branch < 2 {
-            elbow.plus_rad
-        } else {
-            elbow.minus_rad
-        };
-        let elbow_angle = wrap_near(elbow_angle, s[2].mid_rad());
-        let hand = s[2]
-            .motion(elbow_angle)
-            .transform_point(&Point3::from(hand_home))
-            .coords;
-        let shoulder = two_axis_rotation(&s[0].axis, &s[1].axis, &(hand - center), &(aim - center));
-        let (pitch, roll) = if branch.is_multiple_of(2) {
-            shoulder.solutions[0]
-        } else {
-            shoulder.solutions[1]
-        };
-        [
-            wrap_near(pitch, s[0].mid_rad()),
-            wrap_near(roll, s[1].mid_rad()),
-            elbow_angle,
-        ]
+        let mut out = [[0.0; 3]; 4];
+        for (pair, elbow_angle) in out
+            .chunks_exact_mut(2)
+            .zip([elbow.plus_rad, elbow.minus_rad])
+        {
+            let elbow_angle = wrap_near(elbow_angle, s[2].mid_rad());
+            let hand = s[2]
+                .motion(elbow_angle)
+                .transform_point(&Point3::from(hand_home))
+                .coords;
+            let shoulder =
+                two_axis_rotation(&s[0].axis, &s[1].axis, &(hand - center), &(aim - center));
+            for (slot, (pitch, roll)) in pair.iter_mut().zip(shoulder.solutions) {
+                *slot = [
+                    wrap_near(pitch, s[0].mid_rad()),
+                    wrap_near(roll, s[1].mid_rad()),
+                    elbow_angle,
+                ];
+            }
+        }
+        out
     }
+}
+
+fn dist(a: &[f64; 3], b: &[f64; 3]) -> f64 {
+    a.iter().zip(b).map(|(x, y)| (x - y).abs()).sum()
 }

@@ -14,7 +14,7 @@ use nalgebra::{Isometry3, Point3, Unit, UnitQuaternion, Vector3};
 
 use super::chain::{Chain, rotation_error};
 use super::refine::{Linearization, refine};
-use super::subproblems::{rotation_for_distance, rotation_onto, two_axis_rotation};
+use super::subproblems::{line_meeting, rotation_for_distance, rotation_onto, two_axis_rotation};
 use super::{IkSolution, REACH_TOLERANCE};
 
 /// Closed-form passes used to settle an offset hip-yaw axis.
@@ -64,26 +64,6 @@ impl core::fmt::Display for LegShapeError {
     }
 }
 
-/// Closest points between two lines; returns (midpoint, distance).
-fn line_meeting(
-    p1: &Vector3<f64>,
-    d1: &Vector3<f64>,
-    p2: &Vector3<f64>,
-    d2: &Vector3<f64>,
-) -> (Vector3<f64>, f64) {
-    let w = p1 - p2;
-    let (a, b, c, d, e) = (d1.dot(d1), d1.dot(d2), d2.dot(d2), d1.dot(&w), d2.dot(&w));
-    let den = a * c - b * b;
-    if den.abs() < 1e-12 {
-        return (*p1, d1.cross(&w).norm() / a.sqrt());
-    }
-    let s = (b * e - c * d) / den;
-    let t = (a * e - b * d) / den;
-    let q1 = p1 + d1 * s;
-    let q2 = p2 + d2 * t;
-    ((q1 + q2) * 0.5, (q1 - q2).norm())
-}
-
 fn angle_between(a: &Vector3<f64>, b: &Vector3<f64>) -> f64 {
     a.cross(b).norm().atan2(a.dot(b).abs())
 }
@@ -96,6 +76,8 @@ pub struct LegIk {
     hip_center: Vector3<f64>,
     /// Ankle centre A in the base frame at q = 0.
     ankle_center: Vector3<f64>,
+    /// Closed-form passes needed: 1 when the hip-yaw axis meets H, else [`YAW_ITERATIONS`].
+    yaw_passes: usize,
 }
 
 impl LegIk {
@@ -122,10 +104,14 @@ impl LegIk {
         if ankle_gap > MAX_AXIS_GAP_M {
             return Err(LegShapeError::AxesDoNotMeet(4, 5, ankle_gap));
         }
+        let to_hip = hip_center - s[0].point;
+        let yaw_offset = (to_hip - s[0].axis * s[0].axis.dot(&to_hip)).norm();
+        let yaw_passes = if yaw_offset < 1e-9 { 1 } else { YAW_ITERATIONS };
         Ok(LegIk {
             chain,
             hip_center,
             ankle_center,
+            yaw_passes,
         })
     }
 
@@ -143,19 +129,29 @@ impl LegIk {
     /// the one nearest the middle of the joint ranges.
     pub fn solve(&self, target: &Isometry3<f64>) -> IkSolution<6> {
         let mid = self.chain.screws.map(|s| s.mid_rad());
-        self.solve_near(target, &mid)
+        self.solve_inner(target, &mid, true)
     }
 
     /// Like [`LegIk::solve`], choosing among equivalent solutions (knee bent either way, hip
     /// flipped) the one nearest `reference` (e.g. the previous goals, for continuity).
     pub fn solve_near(&self, target: &Isometry3<f64>, reference: &[f64; 6]) -> IkSolution<6> {
+        self.solve_inner(target, reference, false)
+    }
+
+    fn solve_inner(
+        &self,
+        target: &Isometry3<f64>,
+        reference: &[f64; 6],
+        exhaustive: bool,
+    ) -> IkSolution<6> {
         let finite = target.translation.vector.iter().all(|v| v.is_finite())
             && target.rotation.coords.iter().all(|v| v.is_finite());
         if !finite {
             return IkSolution::unreachable(self.chain.clamp(&[0.0; 6]));
         }
         // The hip-yaw fixed point can settle on a wrong branch when the foot's own yaw is a poor
-        // first guess: then the reference's yaw and zero are tried as starting points too.
+        // first guess: then the reference's yaw and zero are tried as starting points too, and
+        // for a stand-alone solve (no previous goals to stay near) eight yaws across the range.
         let s = &self.chain.screws;
         let foot_yaw = rotation_onto(
             &s[0].axis,
@@ -163,7 +159,11 @@ impl LegIk {
             &(target.rotation * Vector3::x()),
         );
         let mut best: Option<IkSolution<6>> = None;
-        for yaw0 in [foot_yaw, reference[0], 0.0] {
+        let span = s[0].upper_rad - s[0].lower_rad;
+        let grid = (0..8)
+            .map(|i| s[0].lower_rad + span * (i as f64 + 0.5) / 8.0)
+            .filter(|_| exhaustive);
+        for yaw0 in [foot_yaw, reference[0], 0.0].into_iter().chain(grid) {
             let seed = self.closed_form(target, reference, s[0].clamp(yaw0));
             let q = refine(
                 &self.chain,
@@ -216,7 +216,7 @@ impl LegIk {
         let ankle_target = g.transform_point(&Point3::from(self.ankle_center)).coords;
         let mut yaw = initial_yaw;
         let mut best = [0.0; 6];
-        for _ in 0..YAW_ITERATIONS {
+        for _ in 0..self.yaw_passes {
             let hip = s[0]
                 .motion(yaw)
                 .transform_point(&Point3::from(self.hip_center))
@@ -265,8 +265,8 @@ impl LegIk {
         };
         let mut best = [0.0; 6];
         let mut best_cost = f64::INFINITY;
-        for knee_angle in [knee.plus_rad, knee.minus_rad] {
-            let knee_angle = wrap_near(knee_angle, reference[3]);
+        let knees = [knee.plus_rad, knee.minus_rad].map(|k| wrap_near(k, reference[3]));
+        for knee_angle in within_limits(knees, |k| s[3].violation(*k)) {
             // Ankle: e5·e6·(g⁻¹·e1·H) = e4⁻¹·H, both axes through A.
             let y = s[3]
                 .motion(-knee_angle)
@@ -274,14 +274,21 @@ impl LegIk {
                 .coords
                 - a;
             let ankle = two_axis_rotation(&s[4].axis, &s[5].axis, &x, &y);
-            for (ap, ar) in ankle.solutions {
-                let (ap, ar) = (wrap_near(ap, reference[4]), wrap_near(ar, reference[5]));
+            let ankles = ankle
+                .solutions
+                .map(|(p, r)| (wrap_near(p, reference[4]), wrap_near(r, reference[5])));
+            for (ap, ar) in within_limits(ankles, |(p, r)| s[4].violation(*p) + s[5].violation(*r))
+            {
                 // Hip: R1·R2·R3 = R(g · (e4·e5·e6)⁻¹); R3 fixes its own axis.
                 let hip_rot = g.rotation * (rot(3, knee_angle) * rot(4, ap) * rot(5, ar)).inverse();
                 let hip_sol =
                     two_axis_rotation(&s[0].axis, &s[1].axis, &s[2].axis, &(hip_rot * s[2].axis));
-                for (hy, hr) in hip_sol.solutions {
-                    let (hy, hr) = (wrap_near(hy, yaw), wrap_near(hr, reference[1]));
+                let hips = hip_sol
+                    .solutions
+                    .map(|(y, r)| (wrap_near(y, yaw), wrap_near(r, reference[1])));
+                for (hy, hr) in
+                    within_limits(hips, |(y, r)| s[0].violation(*y) + s[1].violation(*r))
+                {
                     let rest = (rot(0, hy) * rot(1, hr)).inverse() * hip_rot;
                     let hp = wrap_near(
                         rotation_onto(&s[2].axis, &probe, &(rest * probe)),
@@ -298,6 +305,22 @@ impl LegIk {
         }
         best
     }
+}
+
+/// The candidates within limits, or both if neither (or both) are: prunes the branch search.
+fn within_limits<T: Copy>(
+    candidates: [T; 2],
+    violation: impl Fn(&T) -> f64,
+) -> impl Iterator<Item = T> {
+    let [a, b] = candidates;
+    let (va, vb) = (violation(&a), violation(&b));
+    let keep_a = va == 0.0 || vb > 0.0;
+    let keep_b = vb == 0.0 || va > 0.0;
+    [a, b]
+        .into_iter()
+        .zip([keep_a, keep_b])
+        .filter(|(_, k)| *k)
+        .map(|(c, _)| c)
 }
 
 /// `angle` shifted by whole turns to lie within π of `center`.

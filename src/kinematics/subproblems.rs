@@ -116,6 +116,27 @@ pub fn two_axis_rotation(
     }
 }
 
+/// Where two lines (point, direction) come closest: the midpoint of the closest points and
+/// their distance, m.
+pub fn line_meeting(
+    p1: &Vector3<f64>,
+    d1: &Vector3<f64>,
+    p2: &Vector3<f64>,
+    d2: &Vector3<f64>,
+) -> (Vector3<f64>, f64) {
+    let w = p1 - p2;
+    let (a, b, c, d, e) = (d1.dot(d1), d1.dot(d2), d2.dot(d2), d1.dot(&w), d2.dot(&w));
+    let den = a * c - b * b;
+    if den.abs() < 1e-12 {
+        return (*p1, d1.cross(&w).norm() / a.sqrt());
+    }
+    let s = (b * e - c * d) / den;
+    let t = (a * e - b * d) / den;
+    let q1 = p1 + d1 * s;
+    let q2 = p2 + d2 * t;
+    ((q1 + q2) * 0.5, (q1 - q2).norm())
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
