@@ -15,7 +15,7 @@ use super::chain::Chain;
 use super::leg::wrap_near;
 use super::refine::{Linearization, refine};
 use super::subproblems::{line_meeting, rotation_for_distance, two_axis_rotation};
-use super::{IkSolution, REACH_TOLERANCE};
+use super::{IkSolution, REACH_TOLERANCE, REFINE_TOLERANCE, TRACKING_STEPS};
 
 /// Most Newton steps after the closed-form seed (a 3 × 3 step is cheap; a straight elbow is
 /// singular and converges slowly).
@@ -90,30 +90,42 @@ impl ArmIk {
         // stand-alone solve of a goal within reach the other candidates and a fixed grid over the
         // joint ranges (they rescue the rare seed that stalls at a singularity; bounded: 32).
         let ranked = self.ranked_candidates(target, reference);
-        let exhaustive =
-            reference.is_none() && (goal - self.shoulder_center).norm() <= self.reach_m;
+        let within_reach = (goal - self.shoulder_center).norm() <= self.reach_m;
+        let exhaustive = reference.is_none() && within_reach;
         let rest = ranked
             .into_iter()
             .skip(1)
             .chain((0..27).map(|i| self.grid_seed(i)))
             .filter(|_| exhaustive);
-        let first = ranked.first().map(|q| {
-            if reference.is_some() {
-                self.aimed(q, &goal)
-            } else {
-                *q
-            }
-        });
-        let seeds = reference.copied().into_iter().chain(first).chain(rest);
+        // Beyond reach, a running motion keeps the closest point near its previous goals.
+        let first = ranked
+            .first()
+            .filter(|_| within_reach || reference.is_none())
+            .map(|q| {
+                if reference.is_some() {
+                    self.aimed(q, &goal)
+                } else {
+                    *q
+                }
+            });
+        let tracking = reference.copied().map(|r| (r, TRACKING_STEPS));
+        let seeds = tracking
+            .into_iter()
+            .chain(first.into_iter().chain(rest).map(|q| {
+                (
+                    q,
+                    if exhaustive {
+                        NEWTON_STEPS
+                    } else {
+                        2 * TRACKING_STEPS
+                    },
+                )
+            }));
         let mut best: Option<IkSolution<3>> = None;
-        for seed in seeds {
-            let q = refine(
-                &self.chain,
-                seed,
-                REACH_TOLERANCE * 1e-3,
-                NEWTON_STEPS,
-                |q| self.linearize(q, &goal),
-            );
+        for (seed, steps) in seeds {
+            let q = refine(&self.chain, seed, REFINE_TOLERANCE, steps, |q| {
+                self.linearize(q, &goal)
+            });
             let mut sol = IkSolution::evaluate(q, &self.chain.forward(&q), target);
             sol.reachable = sol.position_error_m <= REACH_TOLERANCE;
             if best.is_none_or(|b| sol.position_error_m < b.position_error_m - REACH_TOLERANCE) {

@@ -15,7 +15,7 @@ use nalgebra::{Isometry3, Point3, Unit, UnitQuaternion, Vector3};
 use super::chain::{Chain, rotation_error};
 use super::refine::{Linearization, refine};
 use super::subproblems::{line_meeting, rotation_for_distance, rotation_onto, two_axis_rotation};
-use super::{IkSolution, REACH_TOLERANCE};
+use super::{IkSolution, REFINE_TOLERANCE, TRACKING_STEPS};
 
 /// Closed-form passes used to settle an offset hip-yaw axis.
 pub const YAW_ITERATIONS: usize = 8;
@@ -78,6 +78,9 @@ pub struct LegIk {
     ankle_center: Vector3<f64>,
     /// Closed-form passes needed: 1 when the hip-yaw axis meets H, else [`YAW_ITERATIONS`].
     yaw_passes: usize,
+    /// Range of hip-centre-to-ankle-centre distances the knee allows, widened by the hip-yaw
+    /// offset, m: targets outside it are certainly out of reach.
+    reach_m: (f64, f64),
 }
 
 impl LegIk {
@@ -107,11 +110,13 @@ impl LegIk {
         let to_hip = hip_center - s[0].point;
         let yaw_offset = (to_hip - s[0].axis * s[0].axis.dot(&to_hip)).norm();
         let yaw_passes = if yaw_offset < 1e-9 { 1 } else { YAW_ITERATIONS };
+        let reach_m = knee_reach(&s[3], &hip_center, &ankle_center, yaw_offset);
         Ok(LegIk {
             chain,
             hip_center,
             ankle_center,
             yaw_passes,
+            reach_m,
         })
     }
 
@@ -150,8 +155,8 @@ impl LegIk {
             return IkSolution::unreachable(self.chain.clamp(&[0.0; 6]));
         }
         // The hip-yaw fixed point can settle on a wrong branch when the foot's own yaw is a poor
-        // first guess: then the reference's yaw and zero are tried as starting points too, and
-        // for a stand-alone solve (no previous goals to stay near) eight yaws across the range.
+        // first guess: for a stand-alone solve (no previous goals to stay near) the reference's
+        // yaw, zero and eight yaws across the range are tried as starting points too.
         let s = &self.chain.screws;
         let foot_yaw = rotation_onto(
             &s[0].axis,
@@ -159,17 +164,45 @@ impl LegIk {
             &(target.rotation * Vector3::x()),
         );
         let mut best: Option<IkSolution<6>> = None;
+        // Near previous goals (a running motion) the answer is one or two Newton steps away.
+        if !exhaustive {
+            let q = refine(
+                &self.chain,
+                *reference,
+                REFINE_TOLERANCE,
+                TRACKING_STEPS,
+                |q| self.linearize(q, target),
+            );
+            let sol = IkSolution::evaluate(q, &self.chain.forward(&q), target);
+            if sol.reachable {
+                return sol;
+            }
+            // A target the knee cannot span is out of reach on every branch: the closest point
+            // near the previous goals is the answer, without a closed-form search.
+            let g = target * self.chain.home.inverse();
+            let ankle = g.transform_point(&Point3::from(self.ankle_center)).coords;
+            let d = (ankle - self.hip_center).norm();
+            if d < self.reach_m.0 || d > self.reach_m.1 {
+                return sol;
+            }
+            best = Some(sol);
+        }
         let span = s[0].upper_rad - s[0].lower_rad;
         let grid = (0..8)
             .map(|i| s[0].lower_rad + span * (i as f64 + 0.5) / 8.0)
             .filter(|_| exhaustive);
-        for yaw0 in [foot_yaw, reference[0], 0.0].into_iter().chain(grid) {
+        let extra_starts = [reference[0], 0.0].into_iter().filter(|_| exhaustive);
+        for yaw0 in [foot_yaw].into_iter().chain(extra_starts).chain(grid) {
             let seed = self.closed_form(target, reference, s[0].clamp(yaw0));
             let q = refine(
                 &self.chain,
                 seed,
-                REACH_TOLERANCE * 1e-3,
-                NEWTON_STEPS,
+                REFINE_TOLERANCE,
+                if exhaustive {
+                    NEWTON_STEPS
+                } else {
+                    2 * TRACKING_STEPS
+                },
                 |q| self.linearize(q, target),
             );
             let sol = IkSolution::evaluate(q, &self.chain.forward(&q), target);
@@ -305,6 +338,35 @@ impl LegIk {
         }
         best
     }
+}
+
+/// The smallest and largest hip-to-ankle distance over the knee's range, widened by `slack`.
+fn knee_reach(
+    knee: &super::chain::Screw,
+    hip: &Vector3<f64>,
+    ankle: &Vector3<f64>,
+    slack: f64,
+) -> (f64, f64) {
+    let distance =
+        |q: f64| (knee.motion(q).transform_point(&Point3::from(*ankle)).coords - hip).norm();
+    // |e(q)·A − H| is extremal where A's arm about the knee points at or away from H, or at a limit.
+    let folded = rotation_for_distance(&knee.axis, &knee.point, ankle, hip, 0.0).plus_rad;
+    let candidates = [
+        knee.lower_rad,
+        knee.upper_rad,
+        folded,
+        folded + core::f64::consts::PI,
+        folded - core::f64::consts::PI,
+    ];
+    let (mut lo, mut hi) = (f64::INFINITY, 0.0_f64);
+    for q in candidates
+        .into_iter()
+        .filter(|q| (knee.lower_rad..=knee.upper_rad).contains(q))
+    {
+        lo = lo.min(distance(q));
+        hi = hi.max(distance(q));
+    }
+    (lo - slack - 1e-6, hi + slack + 1e-6)
 }
 
 /// The candidates within limits, or both if neither (or both) are: prunes the branch search.

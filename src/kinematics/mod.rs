@@ -24,6 +24,11 @@ use crate::joints::{JointArray, Limb};
 
 /// Position (m) and orientation (rad) error below which a target counts as reached.
 pub const REACH_TOLERANCE: f64 = 1e-7;
+/// Residual norm at which Newton refinement stops (a tenth of [`REACH_TOLERANCE`]).
+pub const REFINE_TOLERANCE: f64 = 1e-8;
+/// Newton steps from the previous goals in a running motion (`solve_near`): targets move little
+/// between ticks, and an unreachable target's closest point is approached over successive ticks.
+pub const TRACKING_STEPS: usize = 3;
 
 /// The result of an inverse-kinematics solve.
 #[derive(Debug, Clone, Copy, PartialEq)]

@@ -10,6 +10,8 @@
 
 use super::chain::Chain;
 
+/// A step must shrink the squared residual below this fraction for the iteration to go on.
+const STALL_RATIO: f64 = 0.99;
 /// Damping factors tried in turn until one lowers the residual.
 const DAMPING_LADDER: [f64; 4] = [1e-9, 1e-4, 1e-2, 1e-1];
 
@@ -102,8 +104,10 @@ pub fn refine<const N: usize, const M: usize>(
             let (r2, j2) = linearize(&candidate);
             let c2 = norm_sq(&r2);
             if c2 < cost {
+                // Less than 1 % progress: an unreachable target's closest point (or a stall)
+                // is as good as it gets; stop rather than creep.
+                improved = c2 < STALL_RATIO * cost;
                 (q, r, j, cost) = (candidate, r2, j2, c2);
-                improved = true;
                 break;
             }
         }
