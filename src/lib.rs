@@ -15,5 +15,6 @@ pub mod orientation;
 pub mod pd;
 pub mod pose;
 pub mod problems;
+pub mod sim;
 pub mod spline;
 pub mod stabilizer;

@@ -32,14 +32,20 @@ impl ServoModel {
     }
 }
 
-/// Frames the engine needs, as URDF link names.
+/// Frames the engine needs, as URDF link names (`robot.toml` `[frames]`).
 #[derive(Debug, Clone, PartialEq, Eq)]
-pub(super) struct FrameNames {
+pub struct FrameNames {
+    /// Left sole.
     pub l_sole: String,
+    /// Right sole.
     pub r_sole: String,
+    /// Left hand contact point.
     pub l_hand: String,
+    /// Right hand contact point.
     pub r_hand: String,
+    /// Top of the head.
     pub head: String,
+    /// IMU mount.
     pub imu: String,
 }
 

@@ -15,7 +15,7 @@ mod urdf;
 
 use std::path::{Path, PathBuf};
 
-pub use file::ServoModel;
+pub use file::{FrameNames, ServoModel};
 
 use crate::joints::{JointArray, Role};
 use crate::kinematics::Kinematics;
@@ -62,6 +62,8 @@ pub struct RobotModel {
     pub servos: JointArray<ServoModel>,
     /// Limb solvers and fixed frames.
     pub kinematics: Kinematics,
+    /// URDF links of the named frames.
+    pub frames: FrameNames,
 }
 
 /// Where the bundled robots live, relative to the crate root.
@@ -94,6 +96,7 @@ impl RobotModel {
             limits,
             servos: description.servos,
             kinematics,
+            frames: description.frames,
         })
     }
 
