@@ -23,8 +23,11 @@
 //! however, strictly deterministic: no threads, no hash-map iteration order, seeded noise; the
 //! same options, seed and commands give bit-identical states.
 
+pub mod eval;
 pub mod imu;
+pub mod plot;
 mod rng;
+pub mod scenario;
 pub mod servo;
 pub mod world;
 
