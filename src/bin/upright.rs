@@ -4,9 +4,15 @@
 //!   descend and walkready, a zero) pose and prints the joint goals as CSV, one row per tick.
 //! - `upright params --robot R --motion M`: the motion's parameters with value, unit, min and max
 //!   as JSON (the optimizer's search space).
+//! - `upright sim --robot R --fall F`: one simulated fall and stand-up, with a summary (or JSON),
+//!   optionally a PNG plot and a CSV of every control tick.
+//! - `upright eval`: a worker for optimizers, one JSON request per stdin line, one JSON result
+//!   per stdout line (protocol in `upright::sim::eval`).
 
-use std::path::PathBuf;
+use std::io::{BufWriter, Write};
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
+use std::time::Instant;
 
 use clap::{Parser, Subcommand};
 use nalgebra::{UnitQuaternion, Vector3};
@@ -14,6 +20,8 @@ use upright::engine::{Command, Direction, Engine, Input, State};
 use upright::joints::Role;
 use upright::model::RobotModel;
 use upright::motion::{Motion, MotionConfig};
+use upright::sim::eval;
+use upright::sim::scenario;
 
 #[derive(Parser)]
 #[command(
@@ -49,30 +57,43 @@ enum Cmd {
         #[arg(long)]
         motion: String,
     },
-}
-
-fn robot_dir(robot: &str) -> PathBuf {
-    let p = PathBuf::from(robot);
-    if p.join("robot.toml").exists() {
-        p
-    } else {
-        PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-            .join("robots")
-            .join(robot)
-    }
+    /// Simulate one fall and stand-up; print a summary (or JSON), optionally plot and CSV.
+    Sim {
+        /// Robot name (a directory under robots/) or a path to a robot directory.
+        #[arg(long)]
+        robot: String,
+        /// How the robot falls: front, back, left or right.
+        #[arg(long)]
+        fall: String,
+        /// Seed of the terrain, the IMU noise, the fall's small tilt and (with --randomize)
+        /// the randomization.
+        #[arg(long, default_value_t = 0)]
+        seed: u64,
+        /// Random terrain amplitude, cm (0 to 5). Default: flat, or with --randomize the
+        /// randomized terrain (0 to 1 cm).
+        #[arg(long)]
+        terrain_cm: Option<f64>,
+        /// Domain randomization drawn from the seed: terrain, friction, servo strength, mass,
+        /// IMU noise, command latency.
+        #[arg(long)]
+        randomize: bool,
+        /// Print one JSON object instead of the summary.
+        #[arg(long)]
+        json: bool,
+        /// Write a PNG plot of the attempt (end-effector targets, leg joints, torso pitch).
+        #[arg(long, value_name = "FILE.png")]
+        plot: Option<PathBuf>,
+        /// Write every control tick as CSV.
+        #[arg(long, value_name = "FILE")]
+        csv: Option<PathBuf>,
+    },
+    /// Evaluation worker for optimizers: JSON requests on stdin, JSON results on stdout, one
+    /// per line, until EOF.
+    Eval,
 }
 
 fn load(robot: &str) -> Result<(RobotModel, MotionConfig), String> {
-    let dir = robot_dir(robot);
-    if !dir.join("robot.toml").exists() {
-        return Err(format!(
-            "unknown robot {robot:?}: no {}",
-            dir.join("robot.toml").display()
-        ));
-    }
-    let model = RobotModel::load(&dir).map_err(|e| e.to_string())?;
-    let motions = MotionConfig::load(&dir.join("motions.toml")).map_err(|e| e.to_string())?;
-    Ok((model, motions))
+    eval::load_robot(robot)
 }
 
 fn parse_motion(name: &str) -> Result<Motion, String> {
@@ -193,6 +214,125 @@ fn params(robot: &str, motion: &str) -> Result<(), String> {
     Ok(())
 }
 
+/// Options of `upright sim`.
+struct SimArgs {
+    robot: String,
+    fall: String,
+    seed: u64,
+    terrain_cm: Option<f64>,
+    randomize: bool,
+    json: bool,
+    plot: Option<PathBuf>,
+    csv: Option<PathBuf>,
+}
+
+fn sim(a: &SimArgs) -> Result<(), String> {
+    let fall = eval::parse_fall(&a.fall)?;
+    let terrain_cm = a
+        .terrain_cm
+        .map(eval::check_terrain_cm)
+        .transpose()
+        .map_err(|e| format!("--{}", e.replace('_', "-")))?;
+    let (model, motions) = load(&a.robot)?;
+    let opts = eval::scenario_options(fall, a.seed, terrain_cm, a.randomize, true);
+    let mut trace = Vec::new();
+    let want_trace = a.plot.is_some() || a.csv.is_some();
+    let start = Instant::now();
+    let outcome = scenario::run(
+        &model,
+        &motions.params(),
+        &opts,
+        want_trace.then_some(&mut trace),
+    )
+    .map_err(|e| e.to_string())?;
+    let wall_time_s = start.elapsed().as_secs_f64();
+    if let Some(path) = &a.csv {
+        write_csv(&trace, path)?;
+    }
+    let terrain_cm_used = opts.world.terrain_amplitude_m * 100.0;
+    if let Some(path) = &a.plot {
+        let title = format!(
+            "{}: {} fall, seed {}, terrain {terrain_cm_used:.1} cm: {} ({})",
+            model.name,
+            fall.name(),
+            a.seed,
+            if outcome.success {
+                "stood up"
+            } else {
+                "failed"
+            },
+            outcome.reason.name(),
+        );
+        upright::sim::plot::plot(&trace, &title, path)?;
+    }
+    let ratio = outcome.sim_time_s / wall_time_s.max(1e-9);
+    if a.json {
+        let mut m = serde_json::Map::new();
+        m.insert("robot".into(), model.name.clone().into());
+        m.insert("fall".into(), fall.name().into());
+        m.insert("seed".into(), a.seed.into());
+        m.insert("randomize".into(), a.randomize.into());
+        m.insert("terrain_cm".into(), serde_json::json!(terrain_cm_used));
+        m.extend(eval::outcome_json(&outcome));
+        m.insert("wall_time_s".into(), serde_json::json!(wall_time_s));
+        m.insert("real_time_factor".into(), serde_json::json!(ratio));
+        println!("{}", serde_json::Value::Object(m));
+    } else {
+        let o = &outcome;
+        let verdict = if o.success {
+            format!("stood up in {:.2} s", o.time_to_stand_s)
+        } else {
+            "did not stand up".to_owned()
+        };
+        println!(
+            "{}: {} fall, seed {}{}, terrain {terrain_cm_used:.2} cm: {verdict}",
+            model.name,
+            fall.name(),
+            a.seed,
+            if a.randomize { ", randomized" } else { "" },
+        );
+        println!(
+            "  success {}, reason {}, motion {}",
+            o.success,
+            o.reason.name(),
+            o.motion.map_or("none", |m| m.name())
+        );
+        println!(
+            "  time to stand {:.2} s; objectives S {:.1}, T {:.1}, P {:.1}, H {:.1}",
+            o.time_to_stand_s, o.objectives.s, o.objectives.t, o.objectives.p, o.objectives.h
+        );
+        println!(
+            "  min |fused pitch| {:.1} deg, max head height {:.3} m, self-collision ticks {}",
+            o.min_abs_fused_pitch_deg, o.max_head_height_m, o.self_collision_ticks
+        );
+        println!(
+            "  simulated {:.2} s in {wall_time_s:.2} s wall time ({ratio:.1}x real time)",
+            o.sim_time_s
+        );
+        for (what, path) in [("plot", &a.plot), ("csv", &a.csv)] {
+            if let Some(p) = path {
+                println!("  {what}: {}", p.display());
+            }
+        }
+    }
+    Ok(())
+}
+
+fn write_csv(trace: &[scenario::TraceRow], path: &Path) -> Result<(), String> {
+    let file = std::fs::File::create(path)
+        .map_err(|e| format!("cannot create {}: {e}", path.display()))?;
+    let mut w = BufWriter::new(file);
+    eval::write_csv(trace, &mut w)
+        .and_then(|()| w.flush())
+        .map_err(|e| format!("cannot write {}: {e}", path.display()))
+}
+
+fn eval_worker() -> Result<(), String> {
+    let stdin = std::io::stdin();
+    let stdout = std::io::stdout();
+    eval::serve(stdin.lock(), stdout.lock()).map_err(|e| format!("eval: {e}"))
+}
+
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
@@ -202,6 +342,26 @@ fn main() -> ExitCode {
             rate_hz,
         } => trajectory(&robot, &motion, rate_hz),
         Cmd::Params { robot, motion } => params(&robot, &motion),
+        Cmd::Sim {
+            robot,
+            fall,
+            seed,
+            terrain_cm,
+            randomize,
+            json,
+            plot,
+            csv,
+        } => sim(&SimArgs {
+            robot,
+            fall,
+            seed,
+            terrain_cm,
+            randomize,
+            json,
+            plot,
+            csv,
+        }),
+        Cmd::Eval => eval_worker(),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -1,0 +1,173 @@
+//! The `upright sim` and `upright eval` command lines, run as a user or an optimizer would.
+#![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
+
+use std::io::Write;
+use std::process::{Command, Stdio};
+
+use serde_json::Value;
+
+fn upright() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_upright"))
+}
+
+fn scratch(name: &str) -> std::path::PathBuf {
+    std::env::temp_dir().join(format!("upright-cli-sim-{}-{name}", std::process::id()))
+}
+
+#[test]
+fn eval_answers_good_malformed_and_out_of_range_lines_and_keeps_serving() {
+    let mut child = upright()
+        .arg("eval")
+        .stdin(Stdio::piped())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let requests = [
+        r#"{"id": "good", "robot": "wolfgang", "fall": "front", "seeds": [1], "terrain_cm": 0}"#,
+        r#"{"id": "broken", "robot": "#,
+        r#"{"id": 3, "robot": "wolfgang", "fall": "front", "params": {"front.time_to_squat_s": 99}}"#,
+    ];
+    let mut stdin = child.stdin.take().unwrap();
+    for r in requests {
+        writeln!(stdin, "{r}").unwrap();
+    }
+    drop(stdin);
+    let out = child.wait_with_output().unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "exit {:?}: {stderr}", out.status);
+    let stdout = String::from_utf8(out.stdout).unwrap();
+    let lines: Vec<Value> = stdout
+        .lines()
+        .map(|l| serde_json::from_str(l).unwrap_or_else(|e| panic!("{e}: {l}")))
+        .collect();
+    assert_eq!(lines.len(), 3, "one answer per request:\n{stdout}");
+
+    let good = &lines[0];
+    assert_eq!(good["id"], "good");
+    assert_eq!(good["ok"], true, "{good}");
+    let reps = good["repetitions"].as_array().unwrap();
+    assert_eq!(reps.len(), 1);
+    let rep = &reps[0];
+    assert_eq!(rep["seed"], 1);
+    assert!(rep["success"].is_boolean(), "{rep}");
+    assert!(rep["reason"].is_string(), "{rep}");
+    assert!(rep["time_to_stand_s"].is_number(), "{rep}");
+    assert!(rep["sim_time_s"].as_f64().unwrap() > 0.0, "{rep}");
+    assert!(rep["self_collision_ticks"].is_u64(), "{rep}");
+    for key in ["s", "t", "p", "h"] {
+        assert!(rep["objectives"][key].is_number(), "{key}: {rep}");
+        assert_eq!(
+            rep["objectives"][key], good["mean"][key],
+            "one seed: mean = it"
+        );
+    }
+    let rate = good["success_rate"].as_f64().unwrap();
+    assert!(rate == 0.0 || rate == 1.0, "{good}");
+    assert!(good["wall_time_s"].as_f64().unwrap() > 0.0);
+
+    let malformed = &lines[1];
+    assert_eq!(malformed["ok"], false);
+    assert!(malformed["id"].is_null());
+    let e = malformed["error"].as_str().unwrap();
+    assert!(e.contains("malformed JSON"), "{e}");
+
+    let out_of_range = &lines[2];
+    assert_eq!(out_of_range["id"], 3);
+    assert_eq!(out_of_range["ok"], false);
+    let e = out_of_range["error"].as_str().unwrap();
+    assert!(
+        e.contains("front.time_to_squat_s") && e.contains("99") && e.contains("outside"),
+        "{e}"
+    );
+}
+
+#[test]
+fn sim_json_has_the_required_keys_and_writes_plot_and_csv() {
+    let (png, csv) = (scratch("plot.png"), scratch("trace.csv"));
+    let out = upright()
+        .args([
+            "sim", "--robot", "wolfgang", "--fall", "front", "--seed", "2",
+        ])
+        .args(["--terrain-cm", "0.5", "--json", "--plot"])
+        .arg(&png)
+        .arg("--csv")
+        .arg(&csv)
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "exit {:?}: {stderr}", out.status);
+    let stdout = String::from_utf8(out.stdout).unwrap();
+    assert_eq!(stdout.lines().count(), 1, "one JSON object:\n{stdout}");
+    let v: Value = serde_json::from_str(&stdout).unwrap();
+    for key in [
+        "success",
+        "time_to_stand_s",
+        "objectives",
+        "reason",
+        "sim_time_s",
+        "wall_time_s",
+        "robot",
+        "fall",
+        "seed",
+        "motion",
+        "self_collision_ticks",
+    ] {
+        assert!(v.get(key).is_some(), "missing {key}: {v}");
+    }
+    for key in ["s", "t", "p", "h"] {
+        assert!(v["objectives"][key].is_number(), "{key}: {v}");
+    }
+    assert_eq!(v["robot"], "wolfgang");
+    assert_eq!(v["fall"], "front");
+    assert_eq!(v["seed"], 2);
+    assert!((v["terrain_cm"].as_f64().unwrap() - 0.5).abs() < 1e-9);
+
+    let image = std::fs::read(&png).unwrap();
+    assert!(image.starts_with(b"\x89PNG\r\n\x1a\n"), "not a PNG");
+    let trace = std::fs::read_to_string(&csv).unwrap();
+    let mut rows = trace.lines();
+    let header: Vec<&str> = rows.next().unwrap().split(',').collect();
+    assert_eq!(header[0], "t_s");
+    assert!(header.contains(&"goal_r_knee_rad") && header.contains(&"measured_r_knee_rad"));
+    let body: Vec<&str> = rows.collect();
+    assert!(!body.is_empty());
+    assert!(body.iter().all(|r| r.split(',').count() == header.len()));
+    std::fs::remove_file(&png).ok();
+    std::fs::remove_file(&csv).ok();
+}
+
+#[test]
+fn sim_refuses_unknown_robot_fall_and_terrain_clearly() {
+    for (args, needle) in [
+        (
+            ["--robot", "nope", "--fall", "front"],
+            "unknown robot \"nope\"",
+        ),
+        (
+            ["--robot", "wolfgang", "--fall", "up"],
+            "unknown fall \"up\"",
+        ),
+    ] {
+        let out = upright().arg("sim").args(args).output().unwrap();
+        assert!(!out.status.success(), "{args:?} must fail");
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert!(stderr.contains(needle), "{args:?}: {stderr}");
+        assert!(out.stdout.is_empty(), "{args:?}: nothing on stdout");
+    }
+    let out = upright()
+        .args([
+            "sim",
+            "--robot",
+            "wolfgang",
+            "--fall",
+            "back",
+            "--terrain-cm",
+            "9",
+        ])
+        .output()
+        .unwrap();
+    assert!(!out.status.success());
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(stderr.contains("--terrain-cm = 9"), "{stderr}");
+}

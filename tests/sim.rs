@@ -1,0 +1,32 @@
+//! Scenario runs are deterministic: the same robot, parameters and options give bit-identical
+//! traces and outcomes; another seed gives another run.
+#![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
+
+mod common;
+
+use upright::sim::scenario::{Fall, ScenarioOptions, run};
+
+#[test]
+fn same_scenario_twice_gives_identical_traces() {
+    let (model, motions) = common::load("darwin");
+    let mut opts = ScenarioOptions::randomized(Fall::Back, 7);
+    opts.settle_s = 0.5;
+    let (mut a, mut b) = (Vec::new(), Vec::new());
+    let oa = run(&model, &motions.params(), &opts, Some(&mut a)).unwrap();
+    let ob = run(&model, &motions.params(), &opts, Some(&mut b)).unwrap();
+    assert_eq!(oa, ob);
+    assert!(!a.is_empty());
+    assert_eq!(format!("{a:?}"), format!("{b:?}"), "traces differ");
+    opts.world.seed = 8;
+    let mut c = Vec::new();
+    run(&model, &motions.params(), &opts, Some(&mut c)).unwrap();
+    assert_ne!(format!("{a:?}"), format!("{c:?}"), "another seed must give another run");
+}
+
+#[test]
+fn bad_options_are_refused() {
+    let (model, motions) = common::load("darwin");
+    let opts = ScenarioOptions { control_rate_hz: 333.0, ..ScenarioOptions::default() };
+    let e = run(&model, &motions.params(), &opts, None).unwrap_err().to_string();
+    assert!(e.contains("control_rate_hz"), "{e}");
+}
