@@ -20,7 +20,9 @@ fn sim_speed(c: &mut Criterion) {
     group.sample_size(10);
     for robot in ["wolfgang", "darwin", "sigmaban"] {
         let model = RobotModel::bundled(robot).unwrap();
-        let params = MotionConfig::load(&model.dir.join("motions.toml")).unwrap().params();
+        let params = MotionConfig::load(&model.dir.join("motions.toml"))
+            .unwrap()
+            .params();
         let stance = upright::engine::Engine::new(&model, params).stance_joints();
         let lying = Isometry3::from_parts(
             Translation3::new(0.0, 0.0, 0.6 * params.stance.trunk_height_m),

@@ -20,13 +20,22 @@ fn same_scenario_twice_gives_identical_traces() {
     opts.world.seed = 8;
     let mut c = Vec::new();
     run(&model, &motions.params(), &opts, Some(&mut c)).unwrap();
-    assert_ne!(format!("{a:?}"), format!("{c:?}"), "another seed must give another run");
+    assert_ne!(
+        format!("{a:?}"),
+        format!("{c:?}"),
+        "another seed must give another run"
+    );
 }
 
 #[test]
 fn bad_options_are_refused() {
     let (model, motions) = common::load("darwin");
-    let opts = ScenarioOptions { control_rate_hz: 333.0, ..ScenarioOptions::default() };
-    let e = run(&model, &motions.params(), &opts, None).unwrap_err().to_string();
+    let opts = ScenarioOptions {
+        control_rate_hz: 333.0,
+        ..ScenarioOptions::default()
+    };
+    let e = run(&model, &motions.params(), &opts, None)
+        .unwrap_err()
+        .to_string();
     assert!(e.contains("control_rate_hz"), "{e}");
 }
