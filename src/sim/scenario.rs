@@ -128,7 +128,10 @@ impl ScenarioOptions {
     pub fn randomized(fall: Fall, seed: u64) -> ScenarioOptions {
         let mut rng = SplitMix64::new(seed ^ 0x7a11_5eed);
         let mut u = |lo: f64, hi: f64| lo + (hi - lo) * rng.uniform();
-        let mut world = WorldOptions { seed, ..WorldOptions::default() };
+        let mut world = WorldOptions {
+            seed,
+            ..WorldOptions::default()
+        };
         world.terrain_amplitude_m = u(0.0, 0.01);
         world.friction = u(0.7, 1.1);
         world.servo_strength_scale = u(0.85, 1.05);
@@ -136,27 +139,48 @@ impl ScenarioOptions {
         world.imu.orientation_noise_std_rad = u(0.0, 0.01);
         world.imu.gyro_noise_std_rad_s = u(0.0, 0.02);
         world.command_latency_ticks = u(0.0, 2.99) as u32;
-        ScenarioOptions { fall, world, ..ScenarioOptions::default() }
+        ScenarioOptions {
+            fall,
+            world,
+            ..ScenarioOptions::default()
+        }
     }
 
     /// Checks the options, naming the first bad one.
     pub fn validate(&self) -> Result<(), SimError> {
         self.world.validate()?;
         let bad = |name: &'static str, value: f64, expected: &'static str| {
-            Err(SimError::BadOption { name, value, expected })
+            Err(SimError::BadOption {
+                name,
+                value,
+                expected,
+            })
         };
         if !(self.control_rate_hz.is_finite() && (10.0..=2000.0).contains(&self.control_rate_hz)) {
-            return bad("control_rate_hz", self.control_rate_hz, "within [10, 2000] Hz");
+            return bad(
+                "control_rate_hz",
+                self.control_rate_hz,
+                "within [10, 2000] Hz",
+            );
         }
         let steps = 1.0 / (self.control_rate_hz * self.world.dt_s);
         if (steps - steps.round()).abs() > 1e-6 || steps.round() < 1.0 {
-            return bad("control_rate_hz", self.control_rate_hz, "a control period that is a whole number of physics steps");
+            return bad(
+                "control_rate_hz",
+                self.control_rate_hz,
+                "a control period that is a whole number of physics steps",
+            );
         }
         if !(self.settle_s.is_finite() && (0.0..=10.0).contains(&self.settle_s)) {
             return bad("settle_s", self.settle_s, "within [0, 10] s");
         }
         for p in &self.pushes {
-            if !(p.at_s.is_finite() && p.at_s >= 0.0 && p.impulse_n_s.iter().all(|v| v.is_finite() && v.abs() <= 50.0)) {
+            if !(p.at_s.is_finite()
+                && p.at_s >= 0.0
+                && p.impulse_n_s
+                    .iter()
+                    .all(|v| v.is_finite() && v.abs() <= 50.0))
+            {
                 return bad("pushes", p.at_s, "times ≥ 0 s and impulses within ±50 N·s");
             }
         }
@@ -327,8 +351,10 @@ pub fn run(
                 fused_roll_rad: sample.trunk.roll_rad,
                 base_height_m: sample.base_height_m,
                 head_height_m: sample.head_height_m,
-                r_sole_target: targets.map_or_else(Pose6::default, |t| Pose6::from_isometry(&t.r_sole)),
-                r_hand_target: targets.map_or_else(Pose6::default, |t| Pose6::from_isometry(&t.r_hand)),
+                r_sole_target: targets
+                    .map_or_else(Pose6::default, |t| Pose6::from_isometry(&t.r_sole)),
+                r_hand_target: targets
+                    .map_or_else(Pose6::default, |t| Pose6::from_isometry(&t.r_hand)),
                 stabilizer_pitch_rad: out.stabilizer.pitch.total,
                 stabilizer_roll_rad: out.stabilizer.roll.total,
             });
@@ -415,13 +441,31 @@ impl Measure {
             && contacts.soles_only()
             && omega.norm() < STILL_RAD_S
             && out.state == State::Standing;
-        self.still_since = if standing { self.still_since.or(Some(t_s)) } else { None };
-        self.unreachable_since = if out.ik.unreachable { self.unreachable_since.or(Some(t_s)) } else { None };
-        Sample { trunk, base_height_m, head_height_m }
+        self.still_since = if standing {
+            self.still_since.or(Some(t_s))
+        } else {
+            None
+        };
+        self.unreachable_since = if out.ik.unreachable {
+            self.unreachable_since.or(Some(t_s))
+        } else {
+            None
+        };
+        Sample {
+            trunk,
+            base_height_m,
+            head_height_m,
+        }
     }
 
     /// Whether the attempt is decided at `t_s`.
-    fn verdict(&self, t_s: f64, out: &crate::engine::Output, plan_end_s: f64, early: bool) -> Option<Reason> {
+    fn verdict(
+        &self,
+        t_s: f64,
+        out: &crate::engine::Output,
+        plan_end_s: f64,
+        early: bool,
+    ) -> Option<Reason> {
         if self.still_since.is_some_and(|s| t_s - s >= STILL_CONFIRM_S) {
             return Some(Reason::Stood);
         }
@@ -432,23 +476,44 @@ impl Measure {
         if self.has_risen && lying {
             return Some(Reason::FellBack);
         }
-        if self.unreachable_since.is_some_and(|s| t_s - s >= IK_UNREACHABLE_S) {
+        if self
+            .unreachable_since
+            .is_some_and(|s| t_s - s >= IK_UNREACHABLE_S)
+        {
             return Some(Reason::IkUnreachable);
         }
         let after_motion = t_s > plan_end_s + 0.5 && out.state == State::Standing;
         if after_motion && self.max_head_m < 0.5 * self.stance_height_m {
             return Some(Reason::HeadTooLow);
         }
-        if t_s > plan_end_s + 2.0 && out.state == State::Standing && self.still_since.is_none() && lying {
+        if t_s > plan_end_s + 2.0
+            && out.state == State::Standing
+            && self.still_since.is_none()
+            && lying
+        {
             return Some(Reason::NotUpright);
         }
         None
     }
 
-    fn finish(&self, reason: Reason, sim_time_s: f64, motion: Option<Motion>, t_end_s: f64) -> Outcome {
+    fn finish(
+        &self,
+        reason: Reason,
+        sim_time_s: f64,
+        motion: Option<Motion>,
+        t_end_s: f64,
+    ) -> Outcome {
         let success = reason == Reason::Stood;
-        let time_to_stand_s = if success { self.calm_since.min(MAX_ATTEMPT_S) } else { MAX_ATTEMPT_S.min(t_end_s.max(MAX_ATTEMPT_S)) };
-        let min_abs_fused_pitch_deg = if self.min_abs_pitch_rad.is_finite() { self.min_abs_pitch_rad.to_degrees() } else { 90.0 };
+        let time_to_stand_s = if success {
+            self.calm_since.min(MAX_ATTEMPT_S)
+        } else {
+            MAX_ATTEMPT_S.min(t_end_s.max(MAX_ATTEMPT_S))
+        };
+        let min_abs_fused_pitch_deg = if self.min_abs_pitch_rad.is_finite() {
+            self.min_abs_pitch_rad.to_degrees()
+        } else {
+            90.0
+        };
         Outcome {
             success,
             time_to_stand_s,
