@@ -13,11 +13,12 @@
 //! applied a positive normal impulse in that step.
 //!
 //! Self-collisions: two bodies collide when they belong to different limbs (the subtrees
-//! hanging off the torso; the torso counts as its own), are at least three joints apart in the
-//! tree (so never jointed neighbours or the torso against the upper arm), and their colliders
-//! do not already overlap at q = 0. That keeps forearm–thigh, arm–arm, leg–leg, hand–head and
-//! torso–thigh/forearm contacts and drops the ones inside a limb, which crude boxes would make
-//! jam in a deep squat. Filtering uses one collision-group bit per body (at most 31 bodies).
+//! hanging off the torso; the torso counts as its own), are at least four joints apart in the
+//! tree (so never jointed neighbours, nor the torso against the thigh or forearm), and their
+//! colliders do not already overlap at q = 0. That keeps forearm–thigh, arm–arm, leg–leg,
+//! hand–head and torso–shank contacts and drops the ones inside a limb and the torso–thigh one,
+//! which crude boxes would make jam in a deep squat (Wolfgang's torso box stopped its hip at
+//! −95° of the −158° the real hip flexes). Filtering uses one collision-group bit per body (at most 31 bodies).
 //!
 //! Ground: a flat box whose top is z = 0, plus, if `terrain_amplitude_m > 0`, a 4 m × 4 m height
 //! field centred on the origin with 5 cm cells whose vertex heights are uniform in
@@ -520,7 +521,7 @@ fn may_collide(bodies: &[PlannedBody], a: usize, b: usize) -> bool {
     if pa.limb == pb.limb {
         return false;
     }
-    // Tree distance ≥ 3.
+    // Tree distance ≥ 4.
     let (mut x, mut y) = (a, b);
     let (mut dx, mut dy) = (pa.depth, pb.depth);
     let mut dist = 0;
@@ -534,7 +535,7 @@ fn may_collide(bodies: &[PlannedBody], a: usize, b: usize) -> bool {
         }
         dist += 1;
     }
-    dist >= 3
+    dist >= 4
 }
 
 fn overlap_at_zero(bodies: &[PlannedBody], a: usize, b: usize) -> bool {
@@ -1449,7 +1450,8 @@ mod tests {
         };
         assert!(world.can_self_collide(idx("l_forearm"), idx("l_thigh")));
         assert!(world.can_self_collide(idx("l_foot"), idx("r_foot")));
-        assert!(world.can_self_collide(idx("r_forearm"), idx("torso")));
+        assert!(world.can_self_collide(idx("l_shank"), idx("torso")));
+        assert!(!world.can_self_collide(idx("l_thigh"), idx("torso")));
         assert!(!world.can_self_collide(idx("l_thigh"), idx("l_shank")));
         assert!(!world.can_self_collide(idx("torso"), idx("l_pelvis")));
         assert!(!world.can_self_collide(idx("l_thigh"), idx("l_foot")));
