@@ -18,7 +18,7 @@ use super::subproblems::{line_meeting, rotation_for_distance, rotation_onto, two
 use super::{IkSolution, REFINE_TOLERANCE, TRACKING_STEPS};
 
 /// Closed-form passes used to settle an offset hip-yaw axis.
-pub const YAW_ITERATIONS: usize = 8;
+pub const YAW_ITERATIONS: usize = 3;
 /// Most Newton steps after the closed-form seed.
 pub const NEWTON_STEPS: usize = 8;
 /// Largest accepted distance between axes that must intersect, m.
