@@ -14,7 +14,7 @@ use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use std::time::Instant;
 
-use clap::{Parser, Subcommand};
+use clap::{Args, Parser, Subcommand};
 use nalgebra::{UnitQuaternion, Vector3};
 use upright::engine::{Command, Direction, Engine, Input, State};
 use upright::joints::Role;
@@ -58,35 +58,7 @@ enum Cmd {
         motion: String,
     },
     /// Simulate one fall and stand-up; print a summary (or JSON), optionally plot and CSV.
-    Sim {
-        /// Robot name (a directory under robots/) or a path to a robot directory.
-        #[arg(long)]
-        robot: String,
-        /// How the robot falls: front, back, left or right.
-        #[arg(long)]
-        fall: String,
-        /// Seed of the terrain, the IMU noise, the fall's small tilt and (with --randomize)
-        /// the randomization.
-        #[arg(long, default_value_t = 0)]
-        seed: u64,
-        /// Random terrain amplitude, cm (0 to 5). Default: flat, or with --randomize the
-        /// randomized terrain (0 to 1 cm).
-        #[arg(long)]
-        terrain_cm: Option<f64>,
-        /// Domain randomization drawn from the seed: terrain, friction, servo strength, mass,
-        /// IMU noise, command latency.
-        #[arg(long)]
-        randomize: bool,
-        /// Print one JSON object instead of the summary.
-        #[arg(long)]
-        json: bool,
-        /// Write a PNG plot of the attempt (end-effector targets, leg joints, torso pitch).
-        #[arg(long, value_name = "FILE.png")]
-        plot: Option<PathBuf>,
-        /// Write every control tick as CSV.
-        #[arg(long, value_name = "FILE")]
-        csv: Option<PathBuf>,
-    },
+    Sim(SimArgs),
     /// Evaluation worker for optimizers: JSON requests on stdin, JSON results on stdout, one
     /// per line, until EOF.
     Eval,
@@ -215,14 +187,34 @@ fn params(robot: &str, motion: &str) -> Result<(), String> {
 }
 
 /// Options of `upright sim`.
+#[derive(Args)]
 struct SimArgs {
+    /// Robot name (a directory under robots/) or a path to a robot directory.
+    #[arg(long)]
     robot: String,
+    /// How the robot falls: front, back, left or right.
+    #[arg(long)]
     fall: String,
+    /// Seed of the terrain, the IMU noise, the fall's small tilt and (with --randomize)
+    /// the randomization.
+    #[arg(long, default_value_t = 0)]
     seed: u64,
+    /// Random terrain amplitude, cm (0 to 5). Default: flat, or with --randomize the
+    /// randomized terrain (0 to 1 cm).
+    #[arg(long)]
     terrain_cm: Option<f64>,
+    /// Domain randomization drawn from the seed: terrain, friction, servo strength, mass,
+    /// IMU noise, command latency.
+    #[arg(long)]
     randomize: bool,
+    /// Print one JSON object instead of the summary.
+    #[arg(long)]
     json: bool,
+    /// Write a PNG plot of the attempt (end-effector targets, leg joints, torso pitch).
+    #[arg(long, value_name = "FILE.png")]
     plot: Option<PathBuf>,
+    /// Write every control tick as CSV.
+    #[arg(long, value_name = "FILE")]
     csv: Option<PathBuf>,
 }
 
@@ -342,25 +334,7 @@ fn main() -> ExitCode {
             rate_hz,
         } => trajectory(&robot, &motion, rate_hz),
         Cmd::Params { robot, motion } => params(&robot, &motion),
-        Cmd::Sim {
-            robot,
-            fall,
-            seed,
-            terrain_cm,
-            randomize,
-            json,
-            plot,
-            csv,
-        } => sim(&SimArgs {
-            robot,
-            fall,
-            seed,
-            terrain_cm,
-            randomize,
-            json,
-            plot,
-            csv,
-        }),
+        Cmd::Sim(args) => sim(&args),
         Cmd::Eval => eval_worker(),
     };
     match result {
