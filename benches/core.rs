@@ -283,10 +283,17 @@ fn bench_k_leg(c: &mut Criterion) {
     group.finish();
 }
 
-fn bench_engine(c: &mut Criterion) {
-    let (model, params) = load("wolfgang");
-    let joints = model.clamp(&JointArray::splat(0.0));
-    let lying = UnitQuaternion::from_axis_angle(&Vector3::y_axis(), core::f64::consts::FRAC_PI_2);
+/// Engine snapshots taken before every 4th stabilized tick of `commands` run one after the
+/// other from `joints` (each command once the previous motion has ended). The trunk is fed as
+/// `lying` until the first stabilized phase, then slightly off upright; measured joints track
+/// the goals.
+fn stabilized_snapshots(
+    model: &RobotModel,
+    params: MotionParams,
+    joints: JointArray<f64>,
+    lying: UnitQuaternion<f64>,
+    commands: &[Command],
+) -> Vec<(Engine, Input)> {
     let imu = model.kinematics.imu_in_base.rotation;
     let input = |t_ns: u64, trunk: UnitQuaternion<f64>, joints: JointArray<f64>| Input {
         t_ns,
@@ -294,63 +301,91 @@ fn bench_engine(c: &mut Criterion) {
         imu_orientation: trunk * imu,
         imu_angular_velocity_rad_s: Vector3::new(0.01, -0.02, 0.005),
     };
-    let mut engine = Engine::new(&model, params);
-    engine.tick(&input(0, lying, joints));
-    engine
-        .command(Command::StandUp(Direction::Front))
-        .expect("stand up");
-    // Run the unstabilized phases with the trunk lying, then snapshot the engine before every
-    // 4th tick of the stabilized phases (trunk slightly off upright, joints tracking the goals).
     let tilted = UnitQuaternion::from_euler_angles(0.03, 0.08, 0.0);
+    let mut engine = Engine::new(model, params);
+    engine.tick(&input(0, lying, joints));
     let mut snapshots: Vec<(Engine, Input)> = Vec::new();
-    let mut t = TICK_NS;
-    let mut measured = joints;
-    let mut n = 0;
-    loop {
-        let stabilized =
-            engine.output().phase_name == "wait_in_squat" || engine.output().phase_name == "rise";
-        let inp = input(t, if stabilized { tilted } else { lying }, measured);
-        if stabilized && n % 4 == 0 {
-            snapshots.push((engine.clone(), inp));
+    let (mut t, mut measured, mut n, mut trunk) = (TICK_NS, joints, 0, lying);
+    for (k, command) in commands.iter().enumerate() {
+        engine.command(*command).expect("command accepted");
+        loop {
+            let stabilized = engine.output().stabilizer.active;
+            if stabilized {
+                trunk = tilted;
+            }
+            let inp = input(t, trunk, measured);
+            if stabilized && n % 4 == 0 && k + 1 == commands.len() {
+                snapshots.push((engine.clone(), inp));
+            }
+            n += usize::from(stabilized);
+            let out = *engine.tick(&inp);
+            measured = out.goals_rad;
+            t += TICK_NS;
+            if !matches!(out.state, State::StandingUp | State::SittingDown) {
+                break;
+            }
+            assert!(t < 60_000_000_000, "motion never ends");
         }
-        n += usize::from(stabilized);
-        let out = *engine.tick(&inp);
-        measured = out.goals_rad;
-        if out.state != State::StandingUp {
-            break;
-        }
-        t += TICK_NS;
-        assert!(t < 30_000_000_000, "front motion never ends");
     }
-    // The first stabilized tick may still be the last tick of the previous phase; keep only
-    // snapshots whose next tick runs the stabilizer and stays within the motion.
+    // Keep only snapshots whose next tick runs the stabilizer and stays within the motion.
     snapshots.retain(|(e, inp)| {
         let mut e = e.clone();
         let out = e.tick(inp);
-        out.stabilizer.active && out.state == State::StandingUp
+        out.stabilizer.active && matches!(out.state, State::StandingUp | State::SittingDown)
     });
     assert!(
         snapshots.len() > 10,
         "too few stabilized ticks: {}",
         snapshots.len()
     );
-    eprintln!(
-        "engine: {} snapshots over the stabilized phases of wolfgang front (engine {} bytes)",
-        snapshots.len(),
-        size_of::<Engine>()
-    );
+    snapshots
+}
+
+fn bench_engine(c: &mut Criterion) {
+    let (model, params) = load("wolfgang");
+    let lying = UnitQuaternion::from_axis_angle(&Vector3::y_axis(), core::f64::consts::FRAC_PI_2);
+    let stance = Engine::new(&model, params).stance_joints();
+    let cases = [
+        (
+            "tick_front_stabilized_wolfgang",
+            stabilized_snapshots(
+                &model,
+                params,
+                stance,
+                lying,
+                &[Command::StandUp(Direction::Front)],
+            ),
+        ),
+        (
+            "tick_rise_stabilized_wolfgang",
+            stabilized_snapshots(
+                &model,
+                params,
+                stance,
+                UnitQuaternion::identity(),
+                &[Command::SitDown, Command::Rise],
+            ),
+        ),
+    ];
     let mut group = c.benchmark_group("engine");
-    let mut i = 0;
-    group.bench_function("tick_front_stabilized_wolfgang", |b| {
-        b.iter_batched_ref(
-            || {
-                i = (i + 1) % snapshots.len();
-                snapshots[i].clone()
-            },
-            |(e, inp)| e.tick(black_box(inp)).goals_rad,
-            BatchSize::SmallInput,
-        )
-    });
+    for (name, snapshots) in &cases {
+        eprintln!(
+            "engine: {name}: {} snapshots (engine {} bytes)",
+            snapshots.len(),
+            size_of::<Engine>()
+        );
+        let mut i = 0;
+        group.bench_function(*name, |b| {
+            b.iter_batched_ref(
+                || {
+                    i = (i + 1) % snapshots.len();
+                    snapshots[i].clone()
+                },
+                |(e, inp)| e.tick(black_box(inp)).goals_rad,
+                BatchSize::SmallInput,
+            )
+        });
+    }
     group.finish();
 }
 

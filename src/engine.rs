@@ -185,6 +185,8 @@ pub struct Engine {
     pending: Option<Command>,
     last_t_ns: Option<u64>,
     last_trunk: Option<FusedAngles>,
+    /// Goals of the tick before the last (for extrapolating the IK's starting point).
+    previous_goals: JointArray<f64>,
     out: Output,
 }
 
@@ -227,6 +229,7 @@ impl Engine {
             pending: None,
             last_t_ns: None,
             last_trunk: None,
+            previous_goals: model.clamp(&zero),
             out: Output {
                 goals_rad: model.clamp(&zero),
                 stiffness: Stiffness::Full,
@@ -329,6 +332,7 @@ impl Engine {
         self.out.lying = lying_direction(&trunk);
         if first {
             self.out.goals_rad = self.clamp(&input.joints_rad);
+            self.previous_goals = self.out.goals_rad;
         }
         if let Some(cmd) = self.pending.take() {
             self.apply(cmd, input);
@@ -377,6 +381,7 @@ impl Engine {
             Ok(plan) => {
                 self.plan = Some(plan);
                 self.out.goals_rad = self.clamp(&input.joints_rad);
+                self.previous_goals = self.out.goals_rad;
                 self.plan_start_ns = input.t_ns;
                 self.stabilizer.reset();
                 let state = if motion == Motion::Descend {
@@ -431,7 +436,13 @@ impl Engine {
         };
         // Equivalent IK solutions are resolved towards the previous goals, so that the goals
         // stay continuous (a motion starts from the measured pose with the measured branch).
-        let (goals, ik) = self.solve_targets(&r_sole, &targets, &self.out.goals_rad);
+        // The IK starts from the goals extrapolated by one tick: usually one Newton step away.
+        let mut predicted = self.out.goals_rad;
+        for r in Role::ALL {
+            predicted[r] = 2.0 * self.out.goals_rad[r] - self.previous_goals[r];
+        }
+        let (goals, ik) = self.solve_targets(&r_sole, &targets, &self.clamp(&predicted));
+        self.previous_goals = self.out.goals_rad;
         self.out.goals_rad = goals;
         self.out.ik = ik;
         if t >= duration && self.out.state != State::Standing {

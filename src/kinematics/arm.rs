@@ -13,7 +13,7 @@ use nalgebra::{Isometry3, Point3, Vector3};
 
 use super::chain::Chain;
 use super::leg::wrap_near;
-use super::refine::{Linearization, refine};
+use super::refine::{Objective, refine};
 use super::subproblems::{line_meeting, rotation_for_distance, two_axis_rotation};
 use super::{IkSolution, REACH_TOLERANCE, REFINE_TOLERANCE, TRACKING_STEPS};
 
@@ -89,45 +89,52 @@ impl ArmIk {
         // Newton steps from the answer), the best closed-form candidate, and only for a
         // stand-alone solve of a goal within reach the other candidates and a fixed grid over the
         // joint ranges (they rescue the rare seed that stalls at a singularity; bounded: 32).
-        let ranked = self.ranked_candidates(target, reference);
+        let attempt = |seed: [f64; 3], steps: usize| {
+            let (q, _) = refine(
+                &self.chain,
+                seed,
+                REFINE_TOLERANCE,
+                steps,
+                &HandGoal {
+                    chain: &self.chain,
+                    goal,
+                },
+            );
+            let mut sol = IkSolution::evaluate(q, &self.chain.forward(&q), target);
+            sol.reachable = sol.position_error_m <= REACH_TOLERANCE;
+            sol
+        };
         let within_reach = (goal - self.shoulder_center).norm() <= self.reach_m;
+        let mut best: Option<IkSolution<3>> = None;
+        if let Some(r) = reference {
+            let sol = attempt(*r, TRACKING_STEPS);
+            // Beyond reach, a running motion keeps the closest point near its previous goals.
+            if sol.reachable || !within_reach {
+                return sol;
+            }
+            best = Some(sol);
+        }
         let exhaustive = reference.is_none() && within_reach;
+        let steps = if exhaustive {
+            NEWTON_STEPS
+        } else {
+            2 * TRACKING_STEPS
+        };
+        let ranked = self.ranked_candidates(target, reference);
+        let first = ranked.first().map(|q| {
+            if reference.is_some() {
+                self.aimed(q, &goal)
+            } else {
+                *q
+            }
+        });
         let rest = ranked
             .into_iter()
             .skip(1)
             .chain((0..27).map(|i| self.grid_seed(i)))
             .filter(|_| exhaustive);
-        // Beyond reach, a running motion keeps the closest point near its previous goals.
-        let first = ranked
-            .first()
-            .filter(|_| within_reach || reference.is_none())
-            .map(|q| {
-                if reference.is_some() {
-                    self.aimed(q, &goal)
-                } else {
-                    *q
-                }
-            });
-        let tracking = reference.copied().map(|r| (r, TRACKING_STEPS));
-        let seeds = tracking
-            .into_iter()
-            .chain(first.into_iter().chain(rest).map(|q| {
-                (
-                    q,
-                    if exhaustive {
-                        NEWTON_STEPS
-                    } else {
-                        2 * TRACKING_STEPS
-                    },
-                )
-            }));
-        let mut best: Option<IkSolution<3>> = None;
-        for (seed, steps) in seeds {
-            let q = refine(&self.chain, seed, REFINE_TOLERANCE, steps, |q| {
-                self.linearize(q, &goal)
-            });
-            let mut sol = IkSolution::evaluate(q, &self.chain.forward(&q), target);
-            sol.reachable = sol.position_error_m <= REACH_TOLERANCE;
+        for seed in first.into_iter().chain(rest) {
+            let sol = attempt(seed, steps);
             if best.is_none_or(|b| sol.position_error_m < b.position_error_m - REACH_TOLERANCE) {
                 best = Some(sol);
             }
@@ -136,20 +143,6 @@ impl ArmIk {
             }
         }
         best.unwrap_or_else(|| IkSolution::unreachable(self.chain.clamp(&[0.0; 3])))
-    }
-
-    fn linearize(&self, q: &[f64; 3], goal: &Vector3<f64>) -> Linearization<3, 3> {
-        let st = self.chain.state(q);
-        let p = st.tip.translation.vector;
-        let dp = goal - p;
-        let mut jac = [[0.0; 3]; 3];
-        for (c, (axis, point)) in st.axes.iter().zip(&st.points).enumerate() {
-            let lin = axis.cross(&(p - point));
-            for (r, row) in jac.iter_mut().enumerate() {
-                row[c] = lin[r];
-            }
-        }
-        ([dp.x, dp.y, dp.z], jac)
     }
 
     /// The four closed-form candidates, best first: within limits, then nearest `reference`
@@ -252,4 +245,30 @@ impl ArmIk {
 
 fn dist(a: &[f64; 3], b: &[f64; 3]) -> f64 {
     a.iter().zip(b).map(|(x, y)| (x - y).abs()).sum()
+}
+
+/// The arm's refinement objective: hand position error only.
+struct HandGoal<'a> {
+    chain: &'a Chain<3>,
+    goal: Vector3<f64>,
+}
+
+impl Objective<3, 3> for HandGoal<'_> {
+    fn residual(&self, q: &[f64; 3]) -> [f64; 3] {
+        let d = self.goal - self.chain.forward(q).translation.vector;
+        [d.x, d.y, d.z]
+    }
+
+    fn jacobian(&self, q: &[f64; 3]) -> [[f64; 3]; 3] {
+        let st = self.chain.state(q);
+        let p = st.tip.translation.vector;
+        let mut jac = [[0.0; 3]; 3];
+        for (c, (axis, point)) in st.axes.iter().zip(&st.points).enumerate() {
+            let lin = axis.cross(&(p - point));
+            for (r, row) in jac.iter_mut().enumerate() {
+                row[c] = lin[r];
+            }
+        }
+        jac
+    }
 }

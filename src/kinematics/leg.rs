@@ -13,9 +13,9 @@
 use nalgebra::{Isometry3, Point3, Unit, UnitQuaternion, Vector3};
 
 use super::chain::{Chain, rotation_error};
-use super::refine::{Linearization, refine};
+use super::refine::{Objective, refine};
 use super::subproblems::{line_meeting, rotation_for_distance, rotation_onto, two_axis_rotation};
-use super::{IkSolution, REFINE_TOLERANCE, TRACKING_STEPS};
+use super::{IkSolution, REACH_TOLERANCE, REFINE_TOLERANCE, TRACKING_STEPS};
 
 /// Closed-form passes used to settle an offset hip-yaw axis.
 pub const YAW_ITERATIONS: usize = 3;
@@ -154,6 +154,10 @@ impl LegIk {
         if !finite {
             return IkSolution::unreachable(self.chain.clamp(&[0.0; 6]));
         }
+        let goal = SoleGoal {
+            chain: &self.chain,
+            target,
+        };
         // The hip-yaw fixed point can settle on a wrong branch when the foot's own yaw is a poor
         // first guess: for a stand-alone solve (no previous goals to stay near) the reference's
         // yaw, zero and eight yaws across the range are tried as starting points too.
@@ -166,14 +170,14 @@ impl LegIk {
         let mut best: Option<IkSolution<6>> = None;
         // Near previous goals (a running motion) the answer is one or two Newton steps away.
         if !exhaustive {
-            let q = refine(
+            let (q, r) = refine(
                 &self.chain,
                 *reference,
                 REFINE_TOLERANCE,
                 TRACKING_STEPS,
-                |q| self.linearize(q, target),
+                &goal,
             );
-            let sol = IkSolution::evaluate(q, &self.chain.forward(&q), target);
+            let sol = from_residual(q, &r);
             if sol.reachable {
                 return sol;
             }
@@ -194,18 +198,13 @@ impl LegIk {
         let extra_starts = [reference[0], 0.0].into_iter().filter(|_| exhaustive);
         for yaw0 in [foot_yaw].into_iter().chain(extra_starts).chain(grid) {
             let seed = self.closed_form(target, reference, s[0].clamp(yaw0));
-            let q = refine(
-                &self.chain,
-                seed,
-                REFINE_TOLERANCE,
-                if exhaustive {
-                    NEWTON_STEPS
-                } else {
-                    2 * TRACKING_STEPS
-                },
-                |q| self.linearize(q, target),
-            );
-            let sol = IkSolution::evaluate(q, &self.chain.forward(&q), target);
+            let steps = if exhaustive {
+                NEWTON_STEPS
+            } else {
+                2 * TRACKING_STEPS
+            };
+            let (q, r) = refine(&self.chain, seed, REFINE_TOLERANCE, steps, &goal);
+            let sol = from_residual(q, &r);
             if sol.reachable {
                 return sol;
             }
@@ -217,23 +216,6 @@ impl LegIk {
             }
         }
         best.unwrap_or_else(|| IkSolution::unreachable(self.chain.clamp(reference)))
-    }
-
-    /// Residual (position, rotation vector) and geometric Jacobian at `q`.
-    fn linearize(&self, q: &[f64; 6], target: &Isometry3<f64>) -> Linearization<6, 6> {
-        let st = self.chain.state(q);
-        let p = st.tip.translation.vector;
-        let dp = target.translation.vector - p;
-        let dr = rotation_error(&target.rotation, &st.tip.rotation);
-        let mut jac = [[0.0; 6]; 6];
-        for (c, (axis, point)) in st.axes.iter().zip(&st.points).enumerate() {
-            let lin = axis.cross(&(p - point));
-            for r in 0..3 {
-                jac[r][c] = lin[r];
-                jac[r + 3][c] = axis[r];
-            }
-        }
-        ([dp.x, dp.y, dp.z, dr.x, dr.y, dr.z], jac)
     }
 
     /// Closed-form solution for the ideal geometry, iterating on an offset hip-yaw axis.
@@ -389,4 +371,45 @@ fn within_limits<T: Copy>(
 pub(crate) fn wrap_near(angle: f64, center: f64) -> f64 {
     let tau = core::f64::consts::TAU;
     angle - ((angle - center) / tau).round() * tau
+}
+
+/// The leg's refinement objective: sole position and orientation error (rotation vector).
+struct SoleGoal<'a> {
+    chain: &'a Chain<6>,
+    target: &'a Isometry3<f64>,
+}
+
+impl Objective<6, 6> for SoleGoal<'_> {
+    fn residual(&self, q: &[f64; 6]) -> [f64; 6] {
+        let tip = self.chain.forward(q);
+        let dp = self.target.translation.vector - tip.translation.vector;
+        let dr = rotation_error(&self.target.rotation, &tip.rotation);
+        [dp.x, dp.y, dp.z, dr.x, dr.y, dr.z]
+    }
+
+    fn jacobian(&self, q: &[f64; 6]) -> [[f64; 6]; 6] {
+        let st = self.chain.state(q);
+        let p = st.tip.translation.vector;
+        let mut jac = [[0.0; 6]; 6];
+        for (c, (axis, point)) in st.axes.iter().zip(&st.points).enumerate() {
+            let lin = axis.cross(&(p - point));
+            for r in 0..3 {
+                jac[r][c] = lin[r];
+                jac[r + 3][c] = axis[r];
+            }
+        }
+        jac
+    }
+}
+
+/// An IK result from the refinement's final residual (no extra forward kinematics).
+fn from_residual(q_rad: [f64; 6], r: &[f64; 6]) -> IkSolution<6> {
+    let position_error_m = Vector3::new(r[0], r[1], r[2]).norm();
+    let orientation_error_rad = Vector3::new(r[3], r[4], r[5]).norm();
+    IkSolution {
+        q_rad,
+        position_error_m,
+        orientation_error_rad,
+        reachable: position_error_m <= REACH_TOLERANCE && orientation_error_rad <= REACH_TOLERANCE,
+    }
 }

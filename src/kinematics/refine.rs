@@ -15,8 +15,15 @@ const STALL_RATIO: f64 = 0.99;
 /// Damping factors tried in turn until one lowers the residual.
 const DAMPING_LADDER: [f64; 4] = [1e-9, 1e-4, 1e-2, 1e-1];
 
-/// A residual `target − current` of `M` scalars and its Jacobian `∂current/∂q` (M × N).
-pub type Linearization<const N: usize, const M: usize> = ([f64; M], [[f64; N]; M]);
+/// What the refinement drives to zero: a residual `target − current` of `M` scalars and its
+/// Jacobian `∂current/∂q` (M × N), computed separately because the residual alone (forward
+/// kinematics) is much cheaper and often all a converged step needs.
+pub trait Objective<const N: usize, const M: usize> {
+    /// `target − current` at `q`.
+    fn residual(&self, q: &[f64; N]) -> [f64; M];
+    /// `∂current/∂q` at `q`.
+    fn jacobian(&self, q: &[f64; N]) -> [[f64; N]; M];
+}
 
 fn norm_sq<const M: usize>(r: &[f64; M]) -> f64 {
     r.iter().map(|v| v * v).sum()
@@ -52,6 +59,24 @@ fn solve_linear<const N: usize>(mut a: [[f64; N]; N], mut b: [f64; N]) -> Option
     x.iter().all(|v| v.is_finite()).then_some(x)
 }
 
+/// The undamped Newton step `J Δq = r` when `J` is square and regular (a fraction of the cost of
+/// the normal equations); `None` otherwise.
+fn newton_step<const N: usize, const M: usize>(
+    j: &[[f64; N]; M],
+    r: &[f64; M],
+) -> Option<[f64; N]> {
+    if M != N {
+        return None;
+    }
+    let mut a = [[0.0; N]; N];
+    let mut b = [0.0; N];
+    for ((dst, src), (bd, rs)) in a.iter_mut().zip(j).zip(b.iter_mut().zip(r)) {
+        *dst = *src;
+        *bd = *rs;
+    }
+    solve_linear(a, b)
+}
+
 /// One damped least-squares step: `(JᵀJ + λ²I) Δq = Jᵀ r`.
 fn damped_step<const N: usize, const M: usize>(
     j: &[[f64; N]; M],
@@ -82,18 +107,22 @@ pub fn refine<const N: usize, const M: usize>(
     seed: [f64; N],
     tolerance: f64,
     max_iterations: usize,
-    linearize: impl Fn(&[f64; N]) -> Linearization<N, M>,
-) -> [f64; N] {
+    objective: &impl Objective<N, M>,
+) -> ([f64; N], [f64; M]) {
     let mut q = chain.clamp(&seed);
-    let (mut r, mut j) = linearize(&q);
+    let mut r = objective.residual(&q);
     let mut cost = norm_sq(&r);
     for _ in 0..max_iterations {
         if cost.is_nan() || cost < tolerance * tolerance {
             break;
         }
+        let j = objective.jacobian(&q);
         let mut improved = false;
-        for lambda in DAMPING_LADDER {
-            let Some(dq) = damped_step(&j, &r, lambda) else {
+        // A plain Newton step first (square systems), then the damping ladder.
+        let steps = core::iter::once(newton_step(&j, &r))
+            .chain(DAMPING_LADDER.into_iter().map(|l| damped_step(&j, &r, l)));
+        for step in steps {
+            let Some(dq) = step else {
                 continue;
             };
             let mut candidate = q;
@@ -101,13 +130,13 @@ pub fn refine<const N: usize, const M: usize>(
                 *c += d;
             }
             let candidate = chain.clamp(&candidate);
-            let (r2, j2) = linearize(&candidate);
+            let r2 = objective.residual(&candidate);
             let c2 = norm_sq(&r2);
             if c2 < cost {
                 // Less than 1 % progress: an unreachable target's closest point (or a stall)
                 // is as good as it gets; stop rather than creep.
                 improved = c2 < STALL_RATIO * cost;
-                (q, r, j, cost) = (candidate, r2, j2, c2);
+                (q, r, cost) = (candidate, r2, c2);
                 break;
             }
         }
@@ -115,7 +144,7 @@ pub fn refine<const N: usize, const M: usize>(
             break;
         }
     }
-    q
+    (q, r)
 }
 
 #[cfg(test)]
