@@ -39,3 +39,16 @@ fn bad_options_are_refused() {
         .to_string();
     assert!(e.contains("control_rate_hz"), "{e}");
 }
+
+#[test]
+fn wolfgang_stands_up_from_the_front() {
+    let (model, motions) = common::load("wolfgang");
+    let opts = ScenarioOptions {
+        fall: Fall::Front,
+        ..ScenarioOptions::default()
+    };
+    let out = run(&model, &motions.params(), &opts, None).unwrap();
+    assert!(out.success, "{out:?}");
+    assert_eq!(out.motion, Some(upright::motion::Motion::Front));
+    assert!(out.time_to_stand_s < 5.0, "{out:?}");
+}

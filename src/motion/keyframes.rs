@@ -104,7 +104,13 @@ pub fn front(b: &mut PlanBuilder, p: &MotionParams) -> Result<(), SplineError> {
         false,
         key().feet(under, l_in_r(p)),
     )?;
-    let push = Pose6::new(l, af, 0.0, 0.0, 0.0, 0.0);
+    // The paper pushes along the trunk's forward axis, (L, af, 0): that points at the ground
+    // only while the trunk lies flat, so the shoulders rise by just L·sin(pitch) and a robot
+    // whose hips stay high on flat feet (Wolfgang: ≥ 0.19 m) cannot pitch the trunk up at all.
+    // The hands instead push straight down for the trunk pitch at which `under` has the soles
+    // flat (pitch = m): the shoulders are then L above the hands exactly when the feet are flat.
+    // For the paper's m ≈ 72° this is within 18° of the original direction.
+    let push = Pose6::new(l * m.sin(), af, -l * m.cos(), 0.0, FRAC_PI_2 - m, 0.0);
     b.phase(
         "torso_45",
         f.time_torso_45_s,
