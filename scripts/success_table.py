@@ -1,0 +1,58 @@
+#!/usr/bin/env python3
+"""Success table of the simulated stand-ups: every robot x fall, N seeds, through `upright eval`.
+
+Usage: scripts/success_table.py [--seeds 50] [--terrain-cm 1.0] [--robots wolfgang,darwin,sigmaban]
+       [--falls front,back,left,right] [--bin target/release/upright]
+Prints a Markdown table: success rate, median and worst time to stand, and the failure reasons.
+Needs only the Python standard library and a release build of `upright`.
+"""
+import argparse
+import collections
+import json
+import statistics
+import subprocess
+import sys
+from pathlib import Path
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--seeds", type=int, default=50)
+    ap.add_argument("--terrain-cm", type=float, default=1.0)
+    ap.add_argument("--robots", default="wolfgang,darwin,sigmaban")
+    ap.add_argument("--falls", default="front,back,left,right")
+    root = Path(__file__).resolve().parent.parent
+    ap.add_argument("--bin", default=str(root / "target/release/upright"))
+    a = ap.parse_args()
+    if not Path(a.bin).exists():
+        print(f"no upright binary at {a.bin}: run `cargo build --release --bin upright`", file=sys.stderr)
+        return 2
+    cases = [(r, f) for r in a.robots.split(",") for f in a.falls.split(",")]
+    requests = "".join(
+        json.dumps({"id": f"{r}/{f}", "robot": r, "fall": f, "seeds": list(range(a.seeds)), "terrain_cm": a.terrain_cm}) + "\n"
+        for r, f in cases
+    )
+    out = subprocess.run([a.bin, "eval"], input=requests, capture_output=True, text=True, check=False)
+    if out.returncode != 0:
+        print(out.stderr, file=sys.stderr)
+        return 1
+    print(f"| robot | fall | success ({a.seeds} seeds, {a.terrain_cm:g} cm terrain) | median time to stand | worst | failures |")
+    print("|---|---|---|---|---|---|")
+    for line in out.stdout.splitlines():
+        d = json.loads(line)
+        if not d.get("ok"):
+            print(f"| {d.get('id')} | error: {d.get('error')} |||||")
+            continue
+        robot, fall = d["id"].split("/")
+        reps = d["repetitions"]
+        times = [r["time_to_stand_s"] for r in reps if r["success"]]
+        fails = collections.Counter(r["reason"] for r in reps if not r["success"])
+        median = f"{statistics.median(times):.2f} s" if times else "–"
+        worst = f"{max(times):.2f} s" if times else "–"
+        reasons = ", ".join(f"{k} {v}" for k, v in fails.most_common()) or "–"
+        print(f"| {robot} | {fall} | {100 * len(times) / len(reps):.0f} % | {median} | {worst} | {reasons} |")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
