@@ -52,3 +52,16 @@ fn wolfgang_stands_up_from_the_front() {
     assert_eq!(out.motion, Some(upright::motion::Motion::Front));
     assert!(out.time_to_stand_s < 5.0, "{out:?}");
 }
+
+#[test]
+fn wolfgang_stands_up_from_the_back() {
+    let (model, motions) = common::load("wolfgang");
+    let opts = ScenarioOptions {
+        fall: Fall::Back,
+        ..ScenarioOptions::default()
+    };
+    let out = run(&model, &motions.params(), &opts, None).unwrap();
+    assert!(out.success, "{out:?}");
+    assert_eq!(out.motion, Some(upright::motion::Motion::Back));
+    assert!(out.time_to_stand_s < 5.0, "{out:?}");
+}
