@@ -1,0 +1,16 @@
+"""The paper's experiment script at --quick size."""
+
+import json
+
+from upright_optimize import experiment
+
+
+def test_quick_experiment_writes_table_and_plots(tmp_path):
+    out = tmp_path / "exp"
+    assert experiment.main(["--quick", "--out", str(out), "--workers", "2", "--speed-guard", "reject"]) == 0
+    res = json.loads((out / "results.json").read_text())
+    assert [(r["sampler"], r["objectives"]) for r in res["rows"]] == [("motpe", "STH"), ("tpe", "STH")]
+    assert "mean TTS" in (out / "table.md").read_text()
+    assert (out / "history-wolfgang-front-motpe-STH.png").stat().st_size > 1000
+    # Rerunning resumes the finished studies instead of adding trials.
+    assert experiment.main(["--quick", "--out", str(out), "--workers", "2", "--speed-guard", "reject"]) == 0

@@ -1,0 +1,75 @@
+"""A worker that dies (here: is killed) mid-trial is restarted and its trial retried, not lost."""
+
+import os
+import signal
+import time
+from pathlib import Path
+
+import optuna
+
+from conftest import journal, start_cli
+from upright_optimize.workers import Job, Pool
+
+SLOW = {"robot": "wolfgang", "fall": "front", "seeds": [1, 2, 3], "terrain_cm": 0.0,
+        "early_termination": False}
+
+
+def test_pool_retries_a_job_whose_worker_was_killed(binary):
+    pool = Pool(binary, 1, timeout_s=120, retries=1, log=lambda s: None)
+    try:
+        first_pid = pool.workers[0].pid
+        pool.submit(Job(key="k", request={"id": 1, **SLOW}))
+        time.sleep(0.5)
+        os.kill(first_pid, signal.SIGKILL)
+        job, ans = pool.results.get(timeout=120)
+        assert ans["ok"] is True and len(ans["repetitions"]) == 3
+        assert job.attempts == 2 and "pid" in job.errors[0]
+        assert pool.workers[0].pid != first_pid and pool.restarts == 1
+    finally:
+        pool.close()
+
+
+def children(pid: int) -> list[int]:
+    out = []
+    for task in Path(f"/proc/{pid}/task").iterdir():
+        try:
+            out += [int(c) for c in (task / "children").read_text().split()]
+        except OSError:
+            pass
+    return out
+
+
+def eval_workers(pid: int) -> list[int]:
+    found = []
+    for c in children(pid):
+        try:
+            if (Path(f"/proc/{c}/cmdline").read_bytes().split(b"\0")[1:2]) == [b"eval"]:
+                found.append(c)
+        except (OSError, IndexError):
+            pass
+    return found
+
+
+def test_killed_worker_does_not_lose_its_trial(tmp_path):
+    j = tmp_path / "j.log"
+    p = start_cli(["--robot", "wolfgang", "--fall", "front", "--sampler", "random", "--trials", "3",
+                   "--workers", "1", "--repetitions", "2", "--terrain-cm", "0", "--no-early-termination",
+                   "--speed-guard", "off", "--storage", str(j), "--study", "k"], tmp_path)
+    killed = None
+    deadline = time.monotonic() + 60
+    while killed is None and time.monotonic() < deadline:
+        ws = eval_workers(p.pid)
+        if ws:
+            time.sleep(1.0)  # the first trial is running (a trial takes several seconds)
+            os.kill(ws[0], signal.SIGKILL)
+            killed = ws[0]
+        time.sleep(0.1)
+    out, err = p.communicate(timeout=300)
+    assert killed, "no worker found"
+    assert p.returncode == 0, err
+    assert "restarting it" in err
+    trials = optuna.load_study(study_name="k", storage=journal(j)).trials
+    assert [t.number for t in trials] == [0, 1, 2]
+    assert all(t.state == optuna.trial.TrialState.COMPLETE for t in trials), [t.state for t in trials]
+    retried = [t for t in trials if t.user_attrs.get("attempts") == 2]
+    assert len(retried) == 1 and str(killed) in retried[0].user_attrs["worker_errors"][0]

@@ -1,0 +1,300 @@
+"""Storage, samplers, and the ask/tell loop over the worker pool."""
+
+from __future__ import annotations
+
+import os
+import sys
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Callable
+
+import optuna
+from optuna.distributions import FloatDistribution
+from optuna.trial import TrialState
+
+from . import guards, scoring
+from .upright import Param, UsageError, joint_trajectory, robot_arg, servo_speeds
+from .workers import Job, Pool, WorkerBroken
+
+SAMPLERS = ("tpe", "motpe", "cmaes", "random", "nsga2")
+MULTI = {"motpe", "nsga2"}
+STAGES = ("trajectory", "stabilizer", "all")
+STABILIZER = "stabilizer"
+
+
+def make_storage(spec: str):
+    """A journal file (default; any path, or `journal:PATH`), SQLite (`sqlite:///F.db` or a
+    path ending in .db/.sqlite/.sqlite3) or any SQLAlchemy URL (e.g. `postgresql://u:p@h/db`)."""
+    if "://" in spec:
+        # SQLAlchemy 2.1 maps plain postgresql:// to psycopg 3; we ship psycopg2-binary.
+        for plain in ("postgresql://", "postgres://"):
+            if spec.startswith(plain):
+                spec = "postgresql+psycopg2://" + spec[len(plain):]
+        try:
+            return optuna.storages.RDBStorage(spec, heartbeat_interval=None)
+        except Exception as e:  # noqa: BLE001 -- SQLAlchemy raises many kinds
+            raise UsageError(f"cannot open storage {spec!r}: {e}") from e
+    path = spec.removeprefix("journal:")
+    if path.endswith((".db", ".sqlite", ".sqlite3")):
+        return make_storage(f"sqlite:///{Path(path).resolve()}")
+    Path(path).resolve().parent.mkdir(parents=True, exist_ok=True)
+    from optuna.storages.journal import JournalFileBackend
+
+    return optuna.storages.JournalStorage(JournalFileBackend(str(path)))
+
+
+def make_sampler(name: str, n_objectives: int, seed: int | None, startup: int | None,
+                 x0: dict[str, float] | None):
+    """A sampler. With the speed guard on, trials carry the constraint `speed_violation_s`
+    (Trial.set_constraint), which TPE, MOTPE and NSGA-II model; CMA-ES and random ignore it."""
+    if name == "tpe":
+        return optuna.samplers.TPESampler(multivariate=False, seed=seed,
+                                          n_startup_trials=10 if startup is None else startup)
+    if name == "motpe":
+        # MOTPE as in the paper (Ozaki et al.): multivariate TPE on the objective vector.
+        # Passed explicitly: Optuna's default for `multivariate` is not the paper's.
+        n = 11 * n_objectives - 1 if startup is None else startup
+        return optuna.samplers.TPESampler(multivariate=True, seed=seed, n_startup_trials=n)
+    if name == "cmaes":
+        return optuna.samplers.CmaEsSampler(x0=x0, seed=seed, warn_independent_sampling=False,
+                                            n_startup_trials=1 if startup is None else startup)
+    if name == "random":
+        return optuna.samplers.RandomSampler(seed=seed)
+    if name == "nsga2":
+        return optuna.samplers.NSGAIISampler(seed=seed)
+    raise UsageError(f"unknown sampler {name!r}: expected one of {', '.join(SAMPLERS)}")
+
+
+def search_space(params: list[Param], stage: str) -> tuple[list[Param], list[Param]]:
+    """(searched, fixed) parameters of a stage: `trajectory` searches everything but the
+    stabilizer, `stabilizer` only the stabilizer's gains, `all` both."""
+    if stage == "trajectory":
+        pick = [p for p in params if p.section != STABILIZER]
+    elif stage == "stabilizer":
+        pick = [p for p in params if p.section == STABILIZER]
+    elif stage == "all":
+        pick = list(params)
+    else:
+        raise UsageError(f"unknown stage {stage!r}: expected one of {', '.join(STAGES)}")
+    if not pick:
+        raise UsageError(f"stage {stage}: the motion has no such parameters")
+    names = {p.name for p in pick}
+    return pick, [p for p in params if p.name not in names]
+
+
+@dataclass
+class Config:
+    binary: Path
+    robot: str
+    fall: str
+    sampler: str = "motpe"
+    objectives: str = "STH"
+    stage: str = "trajectory"
+    trials: int = 100
+    workers: int = 1
+    repetitions: int = 3
+    terrain_cm: float = 1.0
+    randomize: bool = False
+    early_termination: bool = True
+    seed_base: int = 0
+    fixed_seeds: bool = False
+    sampler_seed: int | None = None
+    startup_trials: int | None = None
+    max_self_collision_ticks: int | None = 0
+    speed_factor: float | None = 1.0
+    speed_guard: str = "fail"  # fail: simulate but count as failed; reject: do not simulate; off
+    retries: int = 1
+    worker_timeout_s: float | None = None
+    enqueue_current: bool = True
+    fixed: dict[str, float] = field(default_factory=dict)  # overrides of non-searched params
+    log: Callable[[str], None] = lambda s: print(s, file=sys.stderr, flush=True)
+
+    @property
+    def multi(self) -> bool:
+        return self.sampler in MULTI
+
+
+def create_study(cfg: Config, storage, name: str, searched: list[Param]):
+    sampler = make_sampler(cfg.sampler, len(cfg.objectives), cfg.sampler_seed, cfg.startup_trials,
+                           {p.name: p.value for p in searched})
+    n_dir = len(cfg.objectives) if cfg.multi else 1
+    created = True
+    try:
+        # Only the process that creates the study sets it up (several may start at once).
+        study = optuna.create_study(storage=storage, study_name=name, sampler=sampler,
+                                    directions=["minimize"] * n_dir)
+    except optuna.exceptions.DuplicatedStudyError:
+        created = False
+        study = optuna.load_study(study_name=name, storage=storage, sampler=sampler)
+    except ValueError as e:
+        raise UsageError(f"study {name!r}: {e}") from e
+    attrs = {"robot": cfg.robot, "fall": cfg.fall, "objectives": cfg.objectives,
+             "multi_objective": cfg.multi, "stage": cfg.stage,
+             "params": [p.name for p in searched]}
+    old = study.user_attrs
+    if not created:
+        for _ in range(50):  # the creating process may still be writing the attributes
+            if old.get("params") is not None:
+                break
+            time.sleep(0.1)
+            old = study.user_attrs
+        for k, v in attrs.items():
+            if k in old and old[k] != v:
+                raise UsageError(f"study {name!r} exists with {k} = {old[k]!r}, not {v!r}: "
+                                 "choose another --study name or the study's settings")
+        if len(study.directions) != n_dir:
+            raise UsageError(f"study {name!r} has {len(study.directions)} objectives, this run {n_dir}")
+    else:
+        for k, v in attrs.items():
+            study.set_user_attr(k, v)
+        study.set_user_attr("sampler", cfg.sampler)
+        study.set_user_attr("repetitions", cfg.repetitions)
+        study.set_user_attr("terrain_cm", cfg.terrain_cm)
+        if cfg.enqueue_current:
+            # The paper's seed trial: the current motions.toml values.
+            study.enqueue_trial({p.name: p.value for p in searched})
+    return study
+
+
+class Runner:
+    """Runs `cfg.trials` trials of one study on a pool of workers (ask/tell)."""
+
+    def __init__(self, cfg: Config, study, searched: list[Param]):
+        self.cfg, self.study, self.searched = cfg, study, searched
+        self.dists = {p.name: FloatDistribution(p.low, p.high) for p in searched}
+        self.speeds = servo_speeds(cfg.robot) if cfg.speed_factor else {}
+        self.consecutive_errors = 0
+
+    def seeds(self, number: int) -> list[int]:
+        r = self.cfg.repetitions
+        base = self.cfg.seed_base if self.cfg.fixed_seeds else self.cfg.seed_base + number * r
+        return list(range(base, base + r))
+
+    def timeout(self, req: dict) -> float:
+        if self.cfg.worker_timeout_s:
+            return self.cfg.worker_timeout_s
+        return 60.0 + 60.0 * len(req.get("seeds", [0]))
+
+    @property
+    def guarded(self) -> bool:
+        return bool(self.cfg.speed_factor) and self.cfg.speed_guard != "off" and self.cfg.stage != "stabilizer"
+
+    def speed_guard(self, job: Job, values: dict[str, float]) -> dict | None:
+        """Checks the phase durations (see guards.py); notes the outcome in job.extra."""
+        if not self.guarded:
+            return None
+        traj = joint_trajectory(self.cfg.binary, self.cfg.robot, self.cfg.fall, values)
+        if traj is None:
+            job.extra["speed_violation_s"] = 0.0
+            return None
+        checks = guards.phase_checks(*traj, self.speeds, self.cfg.speed_factor)
+        bad = guards.too_fast(checks)
+        job.extra["speed_violation_s"] = max((c.min_duration_s - c.duration_s for c in bad), default=0.0)
+        if not bad:
+            return None
+        worst = max(bad, key=lambda c: c.min_duration_s / max(c.duration_s, 1e-9))
+        job.extra["too_fast"] = (
+            f"phase {worst.phase} lasts {worst.duration_s:.3f} s but {worst.joint} needs at least "
+            f"{worst.min_duration_s:.3f} s at {self.cfg.speed_factor:g}x its servo's no-load speed")
+        job.extra["too_fast_phases"] = [c.phase for c in bad]
+        if self.cfg.speed_guard == "reject":
+            return {"ok": True, "rejected": job.extra["too_fast"]}
+        return None
+
+    def job(self, trial) -> Job:
+        values = {**self.cfg.fixed, **trial.params}
+        req = {"id": trial.number, "robot": robot_arg(self.cfg.robot), "fall": self.cfg.fall,
+               "params": values, "seeds": self.seeds(trial.number), "terrain_cm": self.cfg.terrain_cm,
+               "randomize": self.cfg.randomize, "early_termination": self.cfg.early_termination}
+        return Job(key=trial, request=req, prepare=lambda j: self.speed_guard(j, values))
+
+    def tell(self, trial, ans: dict, extra: dict | None = None) -> str:
+        cfg = self.cfg
+        extra = extra or {}
+        trial.set_user_attr("seeds", self.seeds(trial.number))
+        trial.set_user_attr("process_pid", os.getpid())
+        if cfg.fixed:
+            trial.set_user_attr("fixed", cfg.fixed)  # non-searched overrides (--base-study)
+        if self.guarded:
+            # Constraint for TPE/NSGA-II (> 0: infeasible): how much too short the worst phase is.
+            trial.set_constraint("speed_violation_s", float(extra.get("speed_violation_s", 0.0)))
+        if not ans.get("ok"):
+            trial.set_user_attr("error", str(ans.get("error")))
+            self.study.tell(trial, state=TrialState.FAIL)
+            return f"failed: {ans.get('error')}"
+        if ans.get("rejected"):
+            sc = scoring.rejected(cfg.objectives, cfg.repetitions, "too_fast")
+            trial.set_user_attr("rejected", ans["rejected"])
+        else:
+            sc = scoring.score(ans, cfg.objectives, cfg.max_self_collision_ticks,
+                               too_fast=bool(extra.get("too_fast")))
+            trial.set_user_attr("wall_time_s", ans.get("wall_time_s"))
+            if extra.get("too_fast"):
+                trial.set_user_attr("too_fast", extra["too_fast"])
+        trial.set_user_attr("successes", sc.successes)
+        trial.set_user_attr("repetitions", sc.repetitions)
+        trial.set_user_attr("success_rate", sc.success_rate)
+        trial.set_user_attr("time_to_stand_s", sc.time_to_stand_s)
+        trial.set_user_attr("reasons", sc.reasons)
+        trial.set_user_attr("self_collision_ticks", sc.self_collision_ticks)
+        for k, v in sc.means.items():
+            trial.set_user_attr(k, v)
+        values = sc.values if cfg.multi else sum(sc.values)
+        self.study.tell(trial, values)
+        what = ans.get("rejected") or extra.get("too_fast") or ",".join(sorted(set(sc.reasons)))
+        return f"{sc.successes}/{sc.repetitions} stood, {sc.time_to_stand_s:.2f} s, {cfg.objectives}={_fmt(sc.values)} ({what})"
+
+    def run(self) -> dict:
+        cfg = self.cfg
+        try:
+            pool = Pool(cfg.binary, cfg.workers, self.timeout, cfg.retries, cfg.log)
+        except WorkerBroken as e:
+            raise UsageError(str(e)) from e
+        inflight: dict[int, object] = {}
+        asked = told = 0
+        fatal = None
+        start = time.monotonic()
+        try:
+            while (asked < cfg.trials and fatal is None) or inflight:
+                while asked < cfg.trials and fatal is None and len(inflight) < cfg.workers:
+                    trial = self.study.ask(self.dists)
+                    inflight[trial.number] = trial
+                    pool.submit(self.job(trial))
+                    asked += 1
+                job, ans = pool.results.get()
+                trial = job.key
+                inflight.pop(trial.number, None)
+                if job.attempts > 1:
+                    trial.set_user_attr("attempts", job.attempts)
+                    trial.set_user_attr("worker_errors", job.errors)
+                msg = self.tell(trial, ans, job.extra)
+                told += 1
+                cfg.log(f"trial {trial.number}: {msg}")
+                if ans.get("fatal"):
+                    fatal = ans.get("error")
+                if ans.get("ok"):
+                    self.consecutive_errors = 0
+                else:
+                    self.consecutive_errors += 1
+                    if self.consecutive_errors >= 3:
+                        fatal = f"3 trials in a row failed to evaluate; the last: {ans.get('error')}"
+        except BaseException:
+            # Interrupted (Ctrl-C) or an error here: no trial is left RUNNING.
+            pool.close()
+            while not pool.results.empty():
+                job, ans = pool.results.get()
+                inflight.pop(job.key.number, None)
+                self.tell(job.key, ans if ans.get("ok") else {"ok": False, "error": "interrupted"}, job.extra)
+            for trial in inflight.values():
+                trial.set_user_attr("error", "interrupted")
+                self.study.tell(trial, state=TrialState.FAIL)
+            raise
+        pool.close()
+        if fatal:
+            raise UsageError(f"stopped after {told} trials: {fatal}")
+        return {"trials": told, "wall_time_s": time.monotonic() - start, "restarts": pool.restarts}
+
+
+def _fmt(v: list[float]) -> str:
+    return "(" + ", ".join(f"{x:.1f}" for x in v) + ")"
