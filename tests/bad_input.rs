@@ -152,6 +152,19 @@ fn malformed_files_are_named() {
     assert!(msg.contains("robot.urdf: (xml): not a valid URDF"), "{msg}");
 }
 
+/// `text` with the line defining `key` replaced by `line` (whatever its current value).
+fn with_line(text: &str, key: &str, line: &str) -> String {
+    let prefix = format!("{key} = ");
+    assert!(
+        text.lines().any(|l| l.starts_with(&prefix)),
+        "no {key} in the file"
+    );
+    text.lines()
+        .map(|l| if l.starts_with(&prefix) { line } else { l })
+        .collect::<Vec<_>>()
+        .join("\n")
+}
+
 fn wolfgang_motions() -> (PathBuf, String) {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("robots/wolfgang/motions.toml");
     let text = fs::read_to_string(&path).unwrap();
@@ -161,8 +174,9 @@ fn wolfgang_motions() -> (PathBuf, String) {
 #[test]
 fn zero_durations_are_rejected() {
     let (path, text) = wolfgang_motions();
-    let bad = text.replace(
-        "time_foot_close_s = { value = 0.1, unit = \"s\", min = 0.02, max = 1.0 }",
+    let bad = with_line(
+        &text,
+        "time_foot_close_s",
         "time_foot_close_s = { value = 0.0, unit = \"s\", min = 0.0, max = 1.0 }",
     );
     assert_ne!(bad, text);
@@ -176,19 +190,20 @@ fn zero_durations_are_rejected() {
 #[test]
 fn parameter_mistakes_are_all_reported() {
     let (path, text) = wolfgang_motions();
-    let bad = text
-        .replace(
-            "rise_time_s = { value = 0.84, unit = \"s\"",
-            "rise_time_s = { value = 3.5, unit = \"s\"",
-        )
-        .replace(
-            "hands_pitch_deg = { value = -65.86, unit = \"deg\"",
-            "hands_pitch_deg = { value = -65.86, unit = \"rad\"",
-        )
-        .replace(
-            "[walkready]",
-            "[walkready]\nbogus_s = { value = 1, unit = \"s\", min = 0, max = 2 }",
-        );
+    let bad = with_line(
+        &text,
+        "rise_time_s",
+        "rise_time_s = { value = 3.5, unit = \"s\", min = 0.1, max = 2.0 }",
+    );
+    let bad = with_line(
+        &bad,
+        "hands_pitch_deg",
+        "hands_pitch_deg = { value = -45.0, unit = \"rad\", min = -90.0, max = 0.0 }",
+    )
+    .replace(
+        "[walkready]",
+        "[walkready]\nbogus_s = { value = 1, unit = \"s\", min = 0, max = 2 }",
+    );
     let msg = MotionConfig::parse(&path, &bad).unwrap_err().to_string();
     assert!(
         msg.contains("rise.rise_time_s.value = 3.5: outside its own range [0.1, 2]"),
