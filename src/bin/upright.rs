@@ -8,8 +8,11 @@
 //!   optionally a PNG plot and a CSV of every control tick.
 //! - `upright eval`: a worker for optimizers, one JSON request per stdin line, one JSON result
 //!   per stdout line (protocol in `upright::sim::eval`).
+//! - `upright plot FILE --out FILE.png [--title T]`: plots a telemetry CSV (`uprightctl record`,
+//!   flight-recorder dumps): leg and arm joints goal against measured, torso fused angles and
+//!   stabilizer corrections, daemon states and faults marked.
 
-use std::io::{BufWriter, Write};
+use std::io::{BufReader, BufWriter, Write};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use std::time::Instant;
@@ -62,6 +65,8 @@ enum Cmd {
     /// Evaluation worker for optimizers: JSON requests on stdin, JSON results on stdout, one
     /// per line, until EOF.
     Eval,
+    /// Plot a telemetry CSV (from `uprightctl record` or a flight-recorder dump) as a PNG.
+    Plot(PlotArgs),
 }
 
 fn load(robot: &str) -> Result<(RobotModel, MotionConfig), String> {
@@ -319,6 +324,45 @@ fn write_csv(trace: &[scenario::TraceRow], path: &Path) -> Result<(), String> {
         .map_err(|e| format!("cannot write {}: {e}", path.display()))
 }
 
+/// Options of `upright plot`.
+#[derive(Args)]
+struct PlotArgs {
+    /// Telemetry CSV to plot.
+    #[arg(value_name = "FILE")]
+    input: PathBuf,
+    /// The PNG to write.
+    #[arg(long, value_name = "FILE.png")]
+    out: PathBuf,
+    /// Plot title. Default: the input's file name and its duration.
+    #[arg(long)]
+    title: Option<String>,
+}
+
+fn plot(a: &PlotArgs) -> Result<(), String> {
+    let name = a.input.display();
+    let file = std::fs::File::open(&a.input).map_err(|e| format!("cannot open {name}: {e}"))?;
+    let rows = upright::ipc::csv::read(BufReader::new(file)).map_err(|e| format!("{name}: {e}"))?;
+    if rows.is_empty() {
+        return Err(format!("{name}: no telemetry rows after the header"));
+    }
+    let title = a.title.clone().unwrap_or_else(|| {
+        let first = rows.first().map_or(0, |r| r.t_ns);
+        let last = rows.last().map_or(0, |r| r.t_ns);
+        let file_name = a
+            .input
+            .file_name()
+            .map_or(name.to_string(), |f| f.to_string_lossy().into_owned());
+        format!(
+            "Telemetry {file_name}: {:.2} s, {} rows",
+            last.saturating_sub(first) as f64 * 1e-9,
+            rows.len()
+        )
+    });
+    upright::sim::plot::plot_telemetry(&rows, &title, &a.out)?;
+    println!("plot: {}", a.out.display());
+    Ok(())
+}
+
 fn eval_worker() -> Result<(), String> {
     let stdin = std::io::stdin();
     let stdout = std::io::stdout();
@@ -336,6 +380,7 @@ fn main() -> ExitCode {
         Cmd::Params { robot, motion } => params(&robot, &motion),
         Cmd::Sim(args) => sim(&args),
         Cmd::Eval => eval_worker(),
+        Cmd::Plot(args) => plot(&args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
