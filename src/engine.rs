@@ -187,6 +187,10 @@ pub struct Engine {
     last_trunk: Option<FusedAngles>,
     /// Goals of the tick before the last (for extrapolating the IK's starting point).
     previous_goals: JointArray<f64>,
+    /// Wall time per plan time (≥ 1: a retry runs its motion slower).
+    time_scale: f64,
+    /// The time scale of the running plan (fixed when it started).
+    plan_time_scale: f64,
     out: Output,
 }
 
@@ -230,6 +234,8 @@ impl Engine {
             last_t_ns: None,
             last_trunk: None,
             previous_goals: model.clamp(&zero),
+            time_scale: 1.0,
+            plan_time_scale: 1.0,
             out: Output {
                 goals_rad: model.clamp(&zero),
                 stiffness: Stiffness::Full,
@@ -279,6 +285,16 @@ impl Engine {
     pub fn set_params(&mut self, params: MotionParams) {
         self.params = params;
         self.stabilizer = Stabilizer::new(&params.stabilizer);
+    }
+
+    /// Slows the motions planned from now on: every phase takes `scale` times its planned
+    /// duration (clamped to [1, 4]; NaN counts as 1). Retries use this, as Rhoban and B-Human do.
+    pub fn set_time_scale(&mut self, scale: f64) {
+        self.time_scale = if scale.is_nan() {
+            1.0
+        } else {
+            scale.clamp(1.0, 4.0)
+        };
     }
 
     /// Requests `cmd`; it takes effect at the next tick. Safety commands (hold, limp, sit down)
@@ -383,6 +399,7 @@ impl Engine {
                 self.out.goals_rad = self.clamp(&input.joints_rad);
                 self.previous_goals = self.out.goals_rad;
                 self.plan_start_ns = input.t_ns;
+                self.plan_time_scale = self.time_scale;
                 self.stabilizer.reset();
                 let state = if motion == Motion::Descend {
                     State::SittingDown
@@ -415,7 +432,7 @@ impl Engine {
             return;
         };
         let duration = plan.duration_s();
-        let t = input.t_ns.saturating_sub(self.plan_start_ns) as f64 * 1e-9;
+        let t = input.t_ns.saturating_sub(self.plan_start_ns) as f64 * 1e-9 / self.plan_time_scale;
         let targets = plan.sample(t);
         self.out.phase = targets.phase;
         self.out.phase_name = plan.phases().get(targets.phase).map_or("", |p| p.name);

@@ -4,9 +4,13 @@
 //! control on the trunk's fused pitch and roll, turned into joint goals by allocation-free
 //! inverse kinematics. Layers, from the bottom: math ([`spline`], [`orientation`], [`pd`],
 //! [`pose`]), robot ([`joints`], [`model`], [`kinematics`]), behaviour ([`motion`],
-//! [`stabilizer`], [`engine`]).
+//! [`stabilizer`], [`engine`]); around them the simulator ([`sim`]) and the daemon
+//! ([`daemon`], with its robot backends in [`io`] and its IPC contract in [`ipc`]).
 
+pub mod daemon;
 pub mod engine;
+pub mod io;
+pub mod ipc;
 pub mod joints;
 pub mod kinematics;
 pub mod model;

@@ -89,3 +89,159 @@ fn tick_allocates_nothing() {
         }
     }
 }
+
+/// The daemon's whole tick (commands served over real iceoryx2, simulator backend read and
+/// written, supervisor, telemetry and status published, flight recorder, a fault and its dump,
+/// a shutdown) allocates nothing on the loop thread while a client in another thread connects,
+/// commands and subscribes.
+#[test]
+fn daemon_tick_allocates_nothing() {
+    use std::sync::Arc;
+    use std::sync::atomic::AtomicU32;
+    use std::time::Duration;
+    use upright::daemon::clock::Clock;
+    use upright::daemon::recorder::FlightRecorder;
+    use upright::daemon::rt::{RtStatus, Ticker};
+    use upright::daemon::runner::{Daemon, LoopSettings};
+    use upright::daemon::supervisor::{Behaviour, Supervisor};
+    use upright::daemon::watchdog::WatchdogLimits;
+    use upright::io::sim::{SimFaults, SimIo, SimOptions};
+    use upright::ipc::client::DaemonClient;
+    use upright::ipc::server::IpcBridge;
+    use upright::ipc::{CommandKind, CommandRequest, DaemonState, WireDirection, fault};
+    use upright::sim::WorldOptions;
+    use upright::sim::scenario::Fall;
+
+    let (model, motions) = common::load("wolfgang");
+    let params = motions.params();
+    let prefix = format!("upright-test/no-alloc-{}/", std::process::id());
+    let dir = std::env::temp_dir().join(format!("upright-no-alloc-{}", std::process::id()));
+    let clock = Clock::start();
+    let limits = WatchdogLimits {
+        // Shared CI cores: the test is about allocation, the stale fault is made for certain.
+        stale_s: 0.1,
+        overrun_streak: 1000,
+        ..WatchdogLimits::default()
+    };
+    let supervisor = Supervisor::new(&model, params, Behaviour::default(), limits);
+    let stance = Engine::new(&model, params).stance_joints();
+    let io = SimIo::start(
+        &model,
+        stance,
+        params.stance.trunk_height_m,
+        SimOptions {
+            fall: Some(Fall::Front),
+            world: WorldOptions::default(),
+            faults: SimFaults {
+                stale_imu_at_s: Some(5.0),
+                ..SimFaults::default()
+            },
+        },
+        clock,
+    )
+    .unwrap();
+    let ports = IpcBridge::start(&prefix).unwrap();
+    let recorder = FlightRecorder::start(5000, &dir).unwrap();
+    let signals = Arc::new(AtomicU32::new(0));
+    let settings = LoopSettings {
+        rate_hz: 500.0,
+        status_rate_hz: 50.0,
+        dump_on_fault: true,
+        rt_requested: 0,
+    };
+    let rt = upright::daemon::rt::apply(&upright::daemon::rt::RtSettings::default());
+    let _: &RtStatus = &rt;
+    let mut daemon = Daemon::new(
+        supervisor,
+        io,
+        ports,
+        recorder,
+        clock,
+        settings,
+        rt,
+        "wolfgang",
+        None,
+        Arc::clone(&signals),
+    );
+    let mut ticker = Ticker::new(2_000_000);
+    // Warm-up outside the count: the first ticks (first measurement, first status).
+    for _ in 0..50 {
+        daemon.tick(&ticker.wait());
+    }
+    let client_prefix = prefix.clone();
+    let client = std::thread::spawn(move || {
+        let mut c = DaemonClient::connect(&client_prefix).unwrap();
+        let telemetry = c.telemetry().unwrap();
+        let mut rows = Vec::new();
+        let t = Duration::from_secs(2);
+        let mut replies = Vec::new();
+        replies.push(
+            c.request(CommandKind::StandUp, WireDirection::Auto, t)
+                .unwrap()
+                .code,
+        );
+        replies.push(
+            c.request(CommandKind::StandUp, WireDirection::Front, t)
+                .unwrap()
+                .code,
+        );
+        replies.push(
+            c.request_raw(
+                CommandRequest::new(CommandKind::Hold, WireDirection::Auto, 9),
+                t,
+            )
+            .unwrap()
+            .code,
+        );
+        let mut raw = CommandRequest::new(CommandKind::Hold, WireDirection::Auto, 10);
+        raw.command = 1234;
+        replies.push(c.request_raw(raw, t).unwrap().code);
+        replies.push(
+            c.request(CommandKind::Dump, WireDirection::Auto, t)
+                .unwrap()
+                .code,
+        );
+        for _ in 0..100 {
+            telemetry.drain(&mut rows).unwrap();
+            std::thread::sleep(Duration::from_millis(20));
+        }
+        let status = c.status(t).unwrap();
+        (replies, rows.len(), status)
+    });
+    ALLOCATIONS.store(0, Ordering::Relaxed);
+    COUNTING.with(|c| c.set(true));
+    // 7 s: stand-up requests, a stale IMU fault at 5 s and its reaction and dump.
+    for _ in 0..3500 {
+        daemon.tick(&ticker.wait());
+    }
+    signals.store(1, Ordering::Relaxed);
+    let mut shutdown_ticks = 0;
+    while !daemon.supervisor().shutdown_done() && shutdown_ticks < 5000 {
+        daemon.tick(&ticker.wait());
+        shutdown_ticks += 1;
+    }
+    COUNTING.with(|c| c.set(false));
+    let n = ALLOCATIONS.load(Ordering::Relaxed);
+    let (replies, telemetry_rows, status) = client.join().unwrap();
+    let s = daemon.supervisor();
+    assert_eq!(n, 0, "{n} allocations on the loop thread");
+    assert_eq!(
+        replies,
+        [0, 1, 0, 4, 0],
+        "accepted, busy, accepted (hold), unknown, dump"
+    );
+    assert!(telemetry_rows > 500, "{telemetry_rows} telemetry samples");
+    assert!(status.stats.ticks > 100, "{status:?}");
+    assert_ne!(
+        s.faults() & fault::STALE_IMU,
+        0,
+        "the fault happened inside the count"
+    );
+    assert!(
+        s.shutdown_done() && s.state() == DaemonState::Limp,
+        "{:?}",
+        s.state()
+    );
+    drop(daemon);
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -71,6 +71,19 @@ impl Fall {
         Fall::ALL.into_iter().find(|f| f.name() == name)
     }
 
+    /// The base pose of a robot about to lie this way: 0.6 × the stance trunk height up, high
+    /// enough that nothing starts inside the ground, with a small tilt drawn from `seed` so
+    /// that seeds differ even on flat ground.
+    pub fn lying_pose(self, stance_trunk_height_m: f64, seed: u64) -> Isometry3<f64> {
+        let mut rng = SplitMix64::new(seed ^ 0xfa11);
+        let mut jitter = || (rng.uniform() - 0.5) * 4f64.to_radians();
+        let tilt = UnitQuaternion::from_euler_angles(jitter(), jitter(), jitter());
+        Isometry3::from_parts(
+            Translation3::new(0.0, 0.0, 0.6 * stance_trunk_height_m),
+            tilt * self.orientation(),
+        )
+    }
+
     /// Trunk orientation of a robot lying this way.
     fn orientation(self) -> UnitQuaternion<f64> {
         let half = core::f64::consts::FRAC_PI_2;
@@ -300,7 +313,11 @@ pub fn run(
     let mut world = SimWorld::new(model, &opts.world)?;
     let mut engine = Engine::new(model, *params);
     let stance = engine.stance_joints();
-    world.set_pose(falling_pose(params, opts), &stance);
+    world.set_pose(
+        opts.fall
+            .lying_pose(params.stance.trunk_height_m, opts.world.seed),
+        &stance,
+    );
     let steps_per_tick = (1.0 / (opts.control_rate_hz * opts.world.dt_s)).round() as usize;
     let period_ns = (1e9 / opts.control_rate_hz).round() as u64;
     let hold = ServoCommand::hold_all(&stance);
@@ -366,18 +383,6 @@ pub fn run(
     }
     let motion = engine.output().motion;
     Ok(m.finish(Reason::Timeout, world.time_s(), motion, MAX_ATTEMPT_S))
-}
-
-/// The base pose of a robot lying as `opts.fall` says, high enough that nothing starts inside
-/// the ground, with a small seeded tilt so that seeds differ even on flat ground.
-fn falling_pose(params: &MotionParams, opts: &ScenarioOptions) -> Isometry3<f64> {
-    let mut rng = SplitMix64::new(opts.world.seed ^ 0xfa11);
-    let mut jitter = || (rng.uniform() - 0.5) * 4f64.to_radians();
-    let tilt = UnitQuaternion::from_euler_angles(jitter(), jitter(), jitter());
-    Isometry3::from_parts(
-        Translation3::new(0.0, 0.0, 0.6 * params.stance.trunk_height_m),
-        tilt * opts.fall.orientation(),
-    )
 }
 
 /// What one tick showed.
