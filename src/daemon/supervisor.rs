@@ -134,6 +134,8 @@ pub struct Supervisor {
     hold_until_ns: Option<u64>,
     shutdown: Shutdown,
     now_ns: u64,
+    /// Whether the engine has seen a measurement (its trunk angles are real).
+    engine_ticked: bool,
 }
 
 /// The engine's motion for a stand-up direction.
@@ -184,6 +186,7 @@ impl Supervisor {
             hold_until_ns: None,
             shutdown: Shutdown::No,
             now_ns: 0,
+            engine_ticked: false,
         }
     }
 
@@ -367,10 +370,12 @@ impl Supervisor {
         };
         let new_faults = found & !self.faults;
         self.faults |= found;
-        let out = *self.engine.tick(&input);
+        // React before the engine's tick, so that this tick's goals already are the reaction.
         if new_faults != 0 && self.shutdown == Shutdown::No {
             self.react_to_fault();
         }
+        let out = *self.engine.tick(&input);
+        self.engine_ticked = true;
         self.follow_engine(&out, now_ns);
         self.lying_since_ns = match out.lying {
             Some(_) => self.lying_since_ns.or(Some(now_ns)),
@@ -590,7 +595,7 @@ impl Supervisor {
     fn upright_and_idle(&self) -> bool {
         let trunk = self.engine.output().trunk;
         matches!(self.state, DaemonState::Standing | DaemonState::Holding)
-            && self.has_good
+            && self.engine_ticked
             && trunk.pitch_rad.abs() < UPRIGHT_RAD
             && trunk.roll_rad.abs() < UPRIGHT_RAD
     }

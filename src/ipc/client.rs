@@ -10,7 +10,7 @@
 //! # Ok::<(), upright::ipc::server::IpcError>(())
 //! ```
 //!
-//! Not real-time: waits poll every millisecond until their timeout.
+//! Not real-time: waits poll every 200 µs until their timeout.
 
 use std::time::{Duration, Instant};
 
@@ -24,7 +24,7 @@ use super::{
     WireDirection, service_name,
 };
 
-const POLL: Duration = Duration::from_millis(1);
+const POLL: Duration = Duration::from_micros(200);
 
 /// A connection to one daemon.
 #[derive(Debug)]
