@@ -6,6 +6,7 @@
 //!
 //! `cargo bench --bench command_latency` (run as root to let the daemon use SCHED_FIFO: set
 //! `UPRIGHT_BENCH_FIFO=80`). Not a criterion bench: a latency distribution across processes.
+#![allow(clippy::expect_used, clippy::panic)]
 
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
@@ -66,10 +67,10 @@ fn main() {
         .expect("start uprightd");
     let deadline = Instant::now() + Duration::from_secs(20);
     let mut client = loop {
-        if let Ok(c) = DaemonClient::connect(&prefix) {
-            if c.status(Duration::from_millis(200)).is_ok() {
-                break c;
-            }
+        if let Ok(c) = DaemonClient::connect(&prefix)
+            && c.status(Duration::from_millis(200)).is_ok()
+        {
+            break c;
         }
         assert!(Instant::now() < deadline, "uprightd did not start");
         std::thread::sleep(Duration::from_millis(50));

@@ -4,165 +4,19 @@
 //! removes what it started, also when it fails.
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
 
-use std::path::PathBuf;
-use std::process::{Child, Command, Output, Stdio};
+use std::process::Command;
 use std::time::{Duration, Instant};
 
-use serde_json::Value;
 use upright::ipc::client::DaemonClient;
 use upright::ipc::{CommandKind, CommandRequest, PROTOCOL_VERSION, ReplyCode, WireDirection};
 
-const UPRIGHTD: &str = env!("CARGO_BIN_EXE_uprightd");
-const UPRIGHTCTL: &str = env!("CARGO_BIN_EXE_uprightctl");
+mod common;
 
-/// A running daemon with its own prefix and directory.
-struct Daemon {
-    child: Option<Child>,
-    prefix: String,
-    dir: PathBuf,
-}
-
-fn unique(name: &str) -> String {
-    let nanos = std::time::SystemTime::now()
-        .duration_since(std::time::UNIX_EPOCH)
-        .map_or(0, |d| d.subsec_nanos());
-    format!("{name}-{}-{nanos}", std::process::id())
-}
-
-/// A config file with the test's prefix and recorder directory, then `daemon_extra` in the
-/// `[daemon]` table and `sections` after it.
-fn write_config(
-    dir: &std::path::Path,
-    prefix: &str,
-    daemon_extra: &str,
-    sections: &str,
-) -> PathBuf {
-    let file = dir.join("uprightd.toml");
-    // The tests share two cores with each other: a loop thread or the simulator may be kept
-    // off the CPU for a few ms. The watchdog's stale and overrun limits are widened to what
-    // such a machine can keep (each fault test still makes its fault for certain).
-    let text = format!(
-        "[daemon]\nrobot = \"wolfgang\"\nprefix = \"{prefix}\"\n{daemon_extra}\n[recorder]\ndir = \"recorder\"\n[watchdog]\nstale_ms = 100\noverrun_streak = 100\n{sections}\n"
-    );
-    std::fs::write(&file, text).expect("write config");
-    file
-}
-
-impl Daemon {
-    fn start(name: &str, daemon_extra: &str, sections: &str) -> Daemon {
-        let id = unique(name);
-        let dir = std::env::temp_dir().join(format!("uprightd-test-{id}"));
-        std::fs::create_dir_all(&dir).expect("temp dir");
-        let prefix = format!("upright-test/{id}/");
-        let config = write_config(&dir, &prefix, daemon_extra, sections);
-        let child = Command::new(UPRIGHTD)
-            .arg("--config")
-            .arg(&config)
-            .stdout(Stdio::null())
-            .stderr(std::fs::File::create(dir.join("stderr.log")).expect("log file"))
-            .spawn()
-            .expect("start uprightd");
-        let d = Daemon {
-            child: Some(child),
-            prefix,
-            dir,
-        };
-        d.wait_for("the daemon to answer", 20.0, |_| true);
-        d
-    }
-
-    fn ctl(&self, args: &[&str]) -> Output {
-        Command::new(UPRIGHTCTL)
-            .arg("--prefix")
-            .arg(&self.prefix)
-            .args(args)
-            .output()
-            .expect("run uprightctl")
-    }
-
-    fn status(&self) -> Option<Value> {
-        let out = self.ctl(&["status", "--json"]);
-        if !out.status.success() {
-            return None;
-        }
-        serde_json::from_slice(&out.stdout).ok()
-    }
-
-    /// Polls the status until `pred` holds; panics with the last status and the log if not.
-    fn wait_for(&self, what: &str, timeout_s: f64, pred: impl Fn(&Value) -> bool) -> Value {
-        let end = Instant::now() + Duration::from_secs_f64(timeout_s);
-        let mut last = None;
-        while Instant::now() < end {
-            if let Some(s) = self.status() {
-                if pred(&s) {
-                    return s;
-                }
-                last = Some(s);
-            }
-            std::thread::sleep(Duration::from_millis(100));
-        }
-        panic!(
-            "timed out after {timeout_s} s waiting for {what}; last status {last:?}\nlog:\n{}",
-            self.log()
-        );
-    }
-
-    fn log(&self) -> String {
-        std::fs::read_to_string(self.dir.join("stderr.log")).unwrap_or_default()
-    }
-
-    fn signal(&self, sig: &str) {
-        let pid = self.child.as_ref().expect("running").id().to_string();
-        let ok = Command::new("kill")
-            .args([sig, &pid])
-            .status()
-            .expect("kill")
-            .success();
-        assert!(ok, "kill {sig} {pid}");
-    }
-
-    /// Waits for the daemon to exit; returns its exit code.
-    fn wait_exit(&mut self, timeout_s: f64) -> Option<i32> {
-        let end = Instant::now() + Duration::from_secs_f64(timeout_s);
-        let child = self.child.as_mut().expect("running");
-        while Instant::now() < end {
-            if let Some(status) = child.try_wait().expect("try_wait") {
-                self.child = None;
-                return status.code();
-            }
-            std::thread::sleep(Duration::from_millis(20));
-        }
-        None
-    }
-}
-
-impl Drop for Daemon {
-    fn drop(&mut self) {
-        if let Some(mut c) = self.child.take() {
-            let _ = c.kill();
-            let _ = c.wait();
-        }
-        let _ = std::fs::remove_dir_all(&self.dir);
-    }
-}
-
-fn state(s: &Value) -> &str {
-    s["state"].as_str().unwrap_or("")
-}
-
-fn faults(s: &Value) -> Vec<String> {
-    s["faults"]
-        .as_array()
-        .map(|a| {
-            a.iter()
-                .filter_map(|v| v.as_str().map(String::from))
-                .collect()
-        })
-        .unwrap_or_default()
-}
+use common::daemon::{Daemon, UPRIGHTCTL, UPRIGHTD, faults, serial, state, unique, write_config};
 
 #[test]
 fn a_fallen_robot_stands_up_by_itself() {
+    let _serial = serial();
     // From the back: Wolfgang's front motion is still fragile against the loop's timing jitter
     // (see the README's success table); this test is about the daemon's automatic stand-up.
     let d = Daemon::start("auto", "", "[sim]\nfall = \"back\"\n");
@@ -176,6 +30,7 @@ fn a_fallen_robot_stands_up_by_itself() {
 
 #[test]
 fn a_commanded_stand_up_with_wait_succeeds_and_status_has_its_fields() {
+    let _serial = serial();
     let d = Daemon::start(
         "wait",
         "",
@@ -236,6 +91,7 @@ fn a_commanded_stand_up_with_wait_succeeds_and_status_has_its_fields() {
 
 #[test]
 fn sigterm_during_a_stand_up_ends_limp_with_exit_0() {
+    let _serial = serial();
     let mut d = Daemon::start("term", "", "[sim]\nfall = \"front\"\n");
     d.wait_for("the stand-up to run", 20.0, |s| {
         state(s) == "standing-up" && s["progress"].as_f64() > Some(0.2)
@@ -249,6 +105,7 @@ fn sigterm_during_a_stand_up_ends_limp_with_exit_0() {
 
 #[test]
 fn sigterm_while_standing_sits_down_first() {
+    let _serial = serial();
     let mut d = Daemon::start("term-standing", "", "[sim]\nfall = \"none\"\n");
     d.wait_for("holding", 10.0, |s| state(s) == "holding");
     std::thread::sleep(Duration::from_millis(500));
@@ -262,6 +119,7 @@ fn sigterm_while_standing_sits_down_first() {
 
 #[test]
 fn a_stale_imu_latches_a_fault_and_sits_down() {
+    let _serial = serial();
     let d = Daemon::start(
         "stale",
         "",
@@ -286,6 +144,7 @@ fn a_stale_imu_latches_a_fault_and_sits_down() {
 
 #[test]
 fn a_nan_imu_latches_a_fault_and_holds_softly_when_lying() {
+    let _serial = serial();
     let d = Daemon::start(
         "nan",
         "",
@@ -308,6 +167,7 @@ fn a_nan_imu_latches_a_fault_and_holds_softly_when_lying() {
 
 #[test]
 fn a_frozen_joint_during_a_stand_up_latches_a_tracking_fault() {
+    let _serial = serial();
     let d = Daemon::start(
         "frozen",
         "",
@@ -350,6 +210,7 @@ fn a_frozen_joint_during_a_stand_up_latches_a_tracking_fault() {
 
 #[test]
 fn unknown_and_busy_commands_are_rejected_with_their_reason() {
+    let _serial = serial();
     let d = Daemon::start(
         "reject",
         "",
@@ -397,6 +258,7 @@ fn unknown_and_busy_commands_are_rejected_with_their_reason() {
 
 #[test]
 fn a_second_daemon_on_the_same_prefix_refuses_to_start() {
+    let _serial = serial();
     let d = Daemon::start("second", "", "[sim]\nfall = \"none\"\n");
     let config = write_config(&d.dir, &d.prefix, "", "[sim]\nfall = \"none\"\n");
     let out = Command::new(UPRIGHTD)
@@ -415,6 +277,7 @@ fn a_second_daemon_on_the_same_prefix_refuses_to_start() {
 
 #[test]
 fn a_bad_config_is_rejected_naming_the_key() {
+    let _serial = serial();
     let dir = std::env::temp_dir().join(format!("uprightd-test-{}", unique("badcfg")));
     std::fs::create_dir_all(&dir).expect("dir");
     let file = dir.join("bad.toml");
@@ -451,6 +314,7 @@ fn a_bad_config_is_rejected_naming_the_key() {
 
 #[test]
 fn uprightctl_without_a_daemon_says_so() {
+    let _serial = serial();
     let out = Command::new(UPRIGHTCTL)
         .args([
             "--prefix",
@@ -466,6 +330,7 @@ fn uprightctl_without_a_daemon_says_so() {
 
 #[test]
 fn record_and_dump_write_telemetry_csv() {
+    let _serial = serial();
     let d = Daemon::start("record", "", "[sim]\nfall = \"none\"\n");
     let rec = d.dir.join("rec.csv");
     let out = d.ctl(&[

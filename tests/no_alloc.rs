@@ -245,3 +245,93 @@ fn daemon_tick_allocates_nothing() {
     drop(daemon);
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// The shared-memory backend's loop side (read the newest state, write the goals) allocates
+/// nothing on the loop thread while a virtual robot in another thread publishes its state over
+/// real iceoryx2 and applies the goals.
+#[test]
+fn shm_io_read_write_allocates_nothing() {
+    use std::sync::Arc;
+    use std::sync::atomic::AtomicBool;
+    use std::time::{Duration, Instant};
+    use upright::daemon::clock::Clock;
+    use upright::daemon::rt::Ticker;
+    use upright::io::shm::{ShmIo, ShmSettings};
+    use upright::io::virtual_robot::{self, VirtualBus, VirtualRobotOptions};
+    use upright::io::{JointGoals, RobotIo};
+    use upright::joints::JointArray;
+    use upright::sim::scenario::Fall;
+
+    let (model, motions) = common::load("wolfgang");
+    let prefix = format!("upright-test/no-alloc-shm-{}/", std::process::id());
+    let stop = Arc::new(AtomicBool::new(false));
+    let (ready_tx, ready_rx) = std::sync::mpsc::channel();
+    let robot = {
+        let stop = Arc::clone(&stop);
+        let options = VirtualRobotOptions {
+            bus: VirtualBus::Shm {
+                prefix: prefix.clone(),
+            },
+            fall: Some(Fall::Back),
+            seed: 0,
+            dt_s: 0.002,
+            silent_after_s: None,
+        };
+        std::thread::spawn(move || {
+            let (model, motions) = common::load("wolfgang");
+            virtual_robot::run(&model, motions.params(), &options, &stop, move || {
+                let _ = ready_tx.send(());
+            })
+        })
+    };
+    ready_rx
+        .recv_timeout(Duration::from_secs(20))
+        .expect("virtual robot ready");
+    let clock = Clock::start();
+    let mut io = ShmIo::start(&prefix, ShmSettings::default().gains(&model), clock).unwrap();
+    let stance = Engine::new(&model, motions.params()).stance_joints();
+    let mut goals = JointGoals {
+        position_rad: stance,
+        velocity_rad_s: JointArray::splat(0.0),
+        stiffness: 0.0,
+    };
+    // Warm up outside the count: until the first state has arrived.
+    let end = Instant::now() + Duration::from_secs(10);
+    while io.read(clock.now_ns()).joints_t_ns == 0 {
+        assert!(Instant::now() < end, "no state from the virtual robot");
+        io.write(&goals);
+        std::thread::sleep(Duration::from_millis(2));
+    }
+    let first_ns = io.read(clock.now_ns()).joints_t_ns;
+    let mut ticker = Ticker::new(2_000_000);
+    let mut fresh = 0u32;
+    let mut last_ns = first_ns;
+    ALLOCATIONS.store(0, Ordering::Relaxed);
+    COUNTING.with(|c| c.set(true));
+    for i in 0..2000u32 {
+        let wake = ticker.wait();
+        let state = io.read(clock.since_start_ns(wake.woke_ns));
+        if state.joints_t_ns != last_ns {
+            fresh += 1;
+            last_ns = state.joints_t_ns;
+        }
+        // Torque on after 1 s, following the measured joints with a small wobble.
+        goals.stiffness = if i >= 500 { 1.0 } else { 0.0 };
+        goals.position_rad = state.joints_rad;
+        goals.position_rad[upright::joints::Role::HeadPan] = 0.1 * f64::from(i % 10);
+        io.write(&goals);
+    }
+    COUNTING.with(|c| c.set(false));
+    let n = ALLOCATIONS.load(Ordering::Relaxed);
+    let counters = io.counters();
+    io.shutdown();
+    stop.store(true, Ordering::Relaxed);
+    let report = robot.join().unwrap().unwrap();
+    assert_eq!(n, 0, "{n} allocations on the loop thread");
+    assert!(fresh > 1000, "only {fresh} fresh states in 2000 ticks");
+    assert!(counters.state.accepted > 1000, "{counters:?}");
+    assert_eq!(counters.state.wrong_version, 0, "{counters:?}");
+    assert!(counters.goals_sent > 1000, "{counters:?}");
+    assert!(report.torque_was_on, "{report:?}");
+    assert!(report.goals_applied > 1000, "{report:?}");
+}

@@ -11,6 +11,12 @@
 //! - `upright plot FILE --out FILE.png [--title T]`: plots a telemetry CSV (`uprightctl record`,
 //!   flight-recorder dumps): leg and arm joints goal against measured, torso fused angles and
 //!   stabilizer corrections, daemon states and faults marked.
+//! - `upright virtual-robot --robot R --io can --bus vcan0`: a simulated robot behind a
+//!   hardware interface (MIT-protocol actuators and a CAN IMU), for testing `uprightd` against
+//!   it; `--silent-after-s S` stops it answering after S s (watchdog tests).
+//! - `upright virtual-robot --robot R --io shm [--prefix P]`: the same behind the shared-memory
+//!   topics `<prefix>robot/state` and `<prefix>robot/goals` (`upright::io::shm`), as a driver
+//!   process would serve them.
 
 use std::io::{BufReader, BufWriter, Write};
 use std::path::{Path, PathBuf};
@@ -67,6 +73,126 @@ enum Cmd {
     Eval,
     /// Plot a telemetry CSV (from `uprightctl record` or a flight-recorder dump) as a PNG.
     Plot(PlotArgs),
+    /// Run a simulated robot behind a hardware interface (for testing uprightd against it),
+    /// until SIGINT/SIGTERM.
+    VirtualRobot(VirtualRobotArgs),
+}
+
+#[derive(Args)]
+struct VirtualRobotArgs {
+    /// Robot name or directory.
+    #[arg(long)]
+    robot: String,
+    /// Interface: can (SocketCAN, see --bus) or shm (iceoryx2 shared memory, see --prefix).
+    #[arg(long)]
+    io: String,
+    /// iceoryx2 service-name prefix for --io shm (the daemon's `[daemon] prefix`).
+    #[arg(long, default_value = upright::ipc::DEFAULT_PREFIX)]
+    prefix: String,
+    /// Seed of the simulator (fall tilt, IMU noise).
+    #[arg(long, default_value_t = 0)]
+    seed: u64,
+    /// CAN interface(s), one per bus of the robot's [can] mapping (the last serves the rest).
+    #[arg(long, default_value = "vcan0")]
+    bus: Vec<String>,
+    /// How the robot lies at the start: front, back, left, right, or none (standing).
+    #[arg(long, default_value = "front")]
+    fall: String,
+    /// Simulator rate, Hz (also the IMU frame rate).
+    #[arg(long, default_value_t = 500.0)]
+    rate_hz: f64,
+    /// Stop transmitting this many seconds after the controller enabled the actuators
+    /// (first enter-motor-mode frame).
+    #[arg(long)]
+    silent_after_s: Option<f64>,
+}
+
+fn virtual_robot(args: &VirtualRobotArgs) -> Result<(), String> {
+    use std::sync::Arc;
+    use std::sync::atomic::AtomicBool;
+    use upright::daemon::clock::Clock;
+    use upright::io::can::{CanRobot, virtual_bus};
+    use upright::io::sim::{SimIo, SimOptions};
+    use upright::sim::WorldOptions;
+
+    let (model, motions) = load(&args.robot)?;
+    let fall = match args.fall.as_str() {
+        "none" => None,
+        name => Some(
+            scenario::Fall::from_name(name)
+                .ok_or_else(|| format!("unknown fall {name:?} (front, back, left, right, none)"))?,
+        ),
+    };
+    if !(50.0..=2000.0).contains(&args.rate_hz) {
+        return Err(format!("--rate-hz {}: expected 50 to 2000", args.rate_hz));
+    }
+    let stop = Arc::new(AtomicBool::new(false));
+    for sig in [signal_hook::consts::SIGTERM, signal_hook::consts::SIGINT] {
+        signal_hook::flag::register(sig, Arc::clone(&stop))
+            .map_err(|e| format!("cannot install signal handlers: {e}"))?;
+    }
+    let clock = Clock::start();
+    let params = motions.params();
+    let stance = Engine::new(&model, params).stance_joints();
+    let options = SimOptions {
+        fall,
+        world: WorldOptions {
+            dt_s: 1.0 / args.rate_hz,
+            seed: args.seed,
+            ..WorldOptions::default()
+        },
+        faults: Default::default(),
+    };
+    match args.io.as_str() {
+        "can" => {
+            let robot = CanRobot::load(&model.dir).map_err(|e| e.to_string())?;
+            let sim = SimIo::start(&model, stance, params.stance.trunk_height_m, options, clock)
+                .map_err(|e| e.to_string())?;
+            eprintln!(
+                "upright: virtual robot {} on CAN {:?} ({} actuators, IMU at {} Hz)",
+                model.name,
+                args.bus,
+                Role::ALL.len(),
+                args.rate_hz
+            );
+            let stats = virtual_bus::run(
+                &robot,
+                sim,
+                &args.bus,
+                virtual_bus::VirtualOptions {
+                    imu_period_s: 1.0 / args.rate_hz,
+                    silent_after_s: args.silent_after_s,
+                },
+                clock,
+                &stop,
+            )?;
+            eprintln!("upright: virtual robot stopped: {stats:?}");
+            Ok(())
+        }
+        "shm" => {
+            use upright::io::virtual_robot::{self, VirtualBus, VirtualRobotOptions};
+            let shm = VirtualRobotOptions {
+                bus: VirtualBus::Shm {
+                    prefix: args.prefix.clone(),
+                },
+                fall,
+                seed: args.seed,
+                dt_s: 1.0 / args.rate_hz,
+                silent_after_s: args.silent_after_s,
+            };
+            let report = virtual_robot::run(&model, params, &shm, &stop, || {
+                eprintln!(
+                    "upright: virtual robot {} on shm prefix {:?} ({}; torque off until the first goal with torque on)",
+                    model.name,
+                    args.prefix,
+                    fall.map_or("standing".to_string(), |f| format!("{} fall", f.name())),
+                );
+            })?;
+            eprintln!("upright: virtual robot stopped: {report:?}");
+            Ok(())
+        }
+        other => Err(format!("unknown --io {other:?} (expected: can, shm)")),
+    }
 }
 
 fn load(robot: &str) -> Result<(RobotModel, MotionConfig), String> {
@@ -381,6 +507,7 @@ fn main() -> ExitCode {
         Cmd::Sim(args) => sim(&args),
         Cmd::Eval => eval_worker(),
         Cmd::Plot(args) => plot(&args),
+        Cmd::VirtualRobot(args) => virtual_robot(&args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

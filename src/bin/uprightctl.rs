@@ -305,6 +305,7 @@ fn status_json(s: &StatusMsg) -> String {
             "rt_flags": s.stats.rt_flags,
             "rt_requested": s.stats.rt_requested,
         },
+        "io_errors": s.io_errors,
     });
     v.to_string()
 }

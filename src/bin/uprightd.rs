@@ -19,6 +19,9 @@ use upright::daemon::rt::{self, RT_AFFINITY, RT_MLOCKALL, RT_SCHED_FIFO, RT_TIME
 use upright::daemon::runner::{Daemon, LoopSettings};
 use upright::daemon::supervisor::Supervisor;
 use upright::engine::Engine;
+use upright::io::RobotIo;
+use upright::io::can::{CanIo, CanRobot};
+use upright::io::shm::ShmIo;
 use upright::io::sim::{SimIo, SimOptions};
 use upright::ipc::server::IpcBridge;
 use upright::sim::eval::load_robot;
@@ -69,6 +72,14 @@ fn main() -> ExitCode {
             return ExitCode::from(2);
         }
     };
+    if config.io == IoKind::Can
+        && let Err(problems) = CanRobot::load(&model.dir)
+    {
+        eprintln!(
+            "uprightd: bad configuration: io = \"can\" needs the robot's [can] mapping:\n{problems}"
+        );
+        return ExitCode::from(2);
+    }
     if checking {
         println!(
             "{}: ok (robot {}, {} Hz, prefix {:?}, io {:?})",
@@ -115,19 +126,29 @@ fn run(
     let clock = Clock::start();
     let supervisor = Supervisor::new(model, params, config.behaviour, config.watchdog);
     let stance = Engine::new(model, params).stance_joints();
-    let io = match config.io {
-        IoKind::Sim => SimIo::start(
-            model,
-            stance,
-            params.stance.trunk_height_m,
-            SimOptions {
-                fall: config.sim.fall,
-                world: config.sim.world,
-                faults: config.sim.faults,
-            },
-            clock,
-        )
-        .map_err(|e| e.to_string())?,
+    let io: Box<dyn RobotIo> = match config.io {
+        IoKind::Sim => Box::new(
+            SimIo::start(
+                model,
+                stance,
+                params.stance.trunk_height_m,
+                SimOptions {
+                    fall: config.sim.fall,
+                    world: config.sim.world,
+                    faults: config.sim.faults,
+                },
+                clock,
+            )
+            .map_err(|e| e.to_string())?,
+        ),
+        IoKind::Can => {
+            let robot = CanRobot::load(&model.dir).map_err(|e| e.to_string())?;
+            Box::new(CanIo::start(model, &robot, &config.can, clock).map_err(|e| e.to_string())?)
+        }
+        IoKind::Shm => Box::new(
+            ShmIo::start(&config.prefix, config.shm.gains(model), clock)
+                .map_err(|e| e.to_string())?,
+        ),
     };
     let capacity = (config.recorder.seconds * config.rate_hz).ceil() as usize;
     let recorder = FlightRecorder::start(capacity, &config.recorder.dir)?;
@@ -188,5 +209,7 @@ fn run(
 fn io_name(io: IoKind) -> &'static str {
     match io {
         IoKind::Sim => "the simulator",
+        IoKind::Can => "SocketCAN",
+        IoKind::Shm => "shared memory (<prefix>robot/state, <prefix>robot/goals)",
     }
 }

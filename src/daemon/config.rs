@@ -15,6 +15,7 @@ use toml::{Table, Value};
 use crate::daemon::rt::RtSettings;
 use crate::daemon::supervisor::Behaviour;
 use crate::daemon::watchdog::WatchdogLimits;
+use crate::io::shm::{JointGainOverride, ShmSettings};
 use crate::io::sim::SimFaults;
 use crate::joints::Role;
 use crate::problems::{Problems, Reader, join};
@@ -26,6 +27,10 @@ use crate::sim::scenario::Fall;
 pub enum IoKind {
     /// The in-process simulator.
     Sim,
+    /// SocketCAN (`[can]`, and the robot's `robot.toml` `[can]` mapping).
+    Can,
+    /// A driver process over shared memory (`[shm]`, see `crate::io::shm`).
+    Shm,
 }
 
 /// Simulator backend settings (`[sim]`).
@@ -76,9 +81,22 @@ pub struct DaemonConfig {
     pub recorder: RecorderSettings,
     /// Simulator (`[sim]`, used when `io = "sim"`).
     pub sim: SimSettings,
+    /// SocketCAN (`[can]`, used when `io = "can"`).
+    pub can: crate::io::can::CanSettings,
+    /// Shared-memory backend (`[shm]`, used when `io = "shm"`).
+    pub shm: ShmSettings,
 }
 
-const TOP: &[&str] = &["daemon", "rt", "behaviour", "watchdog", "recorder", "sim"];
+const TOP: &[&str] = &[
+    "daemon",
+    "rt",
+    "behaviour",
+    "watchdog",
+    "recorder",
+    "sim",
+    "can",
+    "shm",
+];
 const DAEMON: &[&str] = &["robot", "rate_hz", "status_rate_hz", "prefix", "io"];
 const RT: &[&str] = &["fifo_priority", "cpu", "lock_memory", "timer_slack_ns"];
 const BEHAVIOUR: &[&str] = &[
@@ -110,6 +128,10 @@ const SIM: &[&str] = &[
     "command_latency_ticks",
     "faults",
 ];
+const SHM: &[&str] = &["kp_nm_per_rad", "kd_nm_s_per_rad", "joints"];
+const SHM_JOINT: &[&str] = &["kp_nm_per_rad", "kd_nm_s_per_rad"];
+/// Largest gain accepted in `[shm]` (N·m/rad or N·m·s/rad).
+const SHM_MAX_GAIN: f64 = 10_000.0;
 const FAULTS: &[&str] = &[
     "stale_imu_at_s",
     "nan_imu_at_s",
@@ -250,8 +272,9 @@ impl DaemonConfig {
             section(&mut reader, "watchdog", WATCHDOG),
             section(&mut reader, "recorder", RECORDER),
             section(&mut reader, "sim", SIM),
+            section(&mut reader, "shm", SHM),
         ];
-        let [daemon, rt, behaviour, watchdog, recorder, sim] = tables;
+        let [daemon, rt, behaviour, watchdog, recorder, sim, shm] = tables;
         let base_dir = file.parent().unwrap_or(Path::new("."));
 
         let mut s = Section {
@@ -270,7 +293,16 @@ impl DaemonConfig {
                 "expected 1 to 64 characters without spaces",
             );
         }
-        let io = s.choice("io", IoKind::Sim, &[("sim", IoKind::Sim)]);
+        let io = s.choice(
+            "io",
+            IoKind::Sim,
+            &[
+                ("sim", IoKind::Sim),
+                ("can", IoKind::Can),
+                ("shm", IoKind::Shm),
+            ],
+        );
+        let can = crate::io::can::config::read_daemon_section(&mut reader, top.get("can"));
 
         let mut s = Section {
             reader: &mut reader,
@@ -397,6 +429,8 @@ impl DaemonConfig {
             silent_at_s: f.optional_number("silent_at_s", 0.0, 3600.0),
         };
 
+        let shm = read_shm(&mut reader, &shm);
+
         if let Err(e) = rt.validate() {
             reader.report("rt", "", e.to_string());
         }
@@ -420,8 +454,64 @@ impl DaemonConfig {
                 world,
                 faults,
             },
+            can,
+            shm,
         })
     }
+}
+
+/// An optional gain `key` of `table` at `path`: a number from 0 to [`SHM_MAX_GAIN`].
+fn shm_gain(reader: &mut Reader, table: &Table, path: &str, key: &str) -> Option<f64> {
+    if !table.contains_key(key) {
+        return None;
+    }
+    let v = reader.non_negative(table, path, key)?;
+    if v <= SHM_MAX_GAIN {
+        Some(v)
+    } else {
+        reader.report(
+            &join(path, key),
+            v,
+            format!("out of range (expected 0 to {SHM_MAX_GAIN})"),
+        );
+        None
+    }
+}
+
+/// The `[shm]` table: gains for every joint, and per-joint overrides in `[shm.joints]`.
+fn read_shm(reader: &mut Reader, table: &Table) -> ShmSettings {
+    let mut shm = ShmSettings {
+        kp_nm_per_rad: shm_gain(reader, table, "shm", "kp_nm_per_rad"),
+        kd_nm_s_per_rad: shm_gain(reader, table, "shm", "kd_nm_s_per_rad"),
+        ..ShmSettings::default()
+    };
+    match table.get("joints") {
+        None => {}
+        Some(Value::Table(joints)) => {
+            for (name, value) in joints {
+                let path = join("shm.joints", name);
+                let Some(role) = Role::from_key(name) else {
+                    reader.report(&path, "", "unknown joint role (e.g. \"l_knee\")");
+                    continue;
+                };
+                let Value::Table(t) = value else {
+                    reader.report(
+                        &path,
+                        value,
+                        "expected a table { kp_nm_per_rad = .., kd_nm_s_per_rad = .. }",
+                    );
+                    continue;
+                };
+                reader.unknown_keys(t, &path, SHM_JOINT);
+                shm.joints[role] = JointGainOverride {
+                    kp_nm_per_rad: shm_gain(reader, t, &path, "kp_nm_per_rad"),
+                    kd_nm_s_per_rad: shm_gain(reader, t, &path, "kd_nm_s_per_rad"),
+                };
+            }
+        }
+        Some(v) => reader.report("shm.joints", v, "expected a table"),
+    }
+    shm
 }
 
 #[cfg(test)]
@@ -439,6 +529,36 @@ mod tests {
         assert_eq!(c.prefix, "upright/");
         assert_eq!(c.behaviour, Behaviour::default());
         assert_eq!(c.sim.fall, Some(Fall::Front));
+    }
+
+    #[test]
+    fn the_shm_section_is_read_and_checked_at_once() {
+        let c = parse(
+            "[daemon]\nio = \"shm\"\n[shm]\nkp_nm_per_rad = 30\n[shm.joints]\nl_knee = { kp_nm_per_rad = 60.0, kd_nm_s_per_rad = 1.5 }\n",
+        )
+        .expect("valid");
+        assert_eq!(c.io, IoKind::Shm);
+        assert_eq!(c.shm.kp_nm_per_rad, Some(30.0));
+        assert_eq!(c.shm.kd_nm_s_per_rad, None);
+        assert_eq!(c.shm.joints[Role::LKnee].kp_nm_per_rad, Some(60.0));
+        assert_eq!(c.shm.joints[Role::LKnee].kd_nm_s_per_rad, Some(1.5));
+        assert_eq!(c.shm.joints[Role::RKnee], JointGainOverride::default());
+        let e = parse(
+            "[shm]\nkp_nm_per_rad = -1\nkd = 2\n[shm.joints]\nelbow = { kp_nm_per_rad = 1 }\nr_knee = { kd_nm_s_per_rad = 1e9, x = 1 }\nl_knee = 3\n",
+        )
+        .expect_err("bad [shm]");
+        let text = e.to_string();
+        for needle in [
+            "shm.kp_nm_per_rad",
+            "shm.kd",
+            "shm.joints.elbow",
+            "shm.joints.r_knee.kd_nm_s_per_rad",
+            "shm.joints.r_knee.x",
+            "shm.joints.l_knee",
+        ] {
+            assert!(text.contains(needle), "{needle} missing in:\n{text}");
+        }
+        assert_eq!(e.0.len(), 6, "{text}");
     }
 
     #[test]

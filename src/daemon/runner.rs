@@ -268,6 +268,7 @@ impl<Io: RobotIo> Daemon<Io> {
                 rt_flags: self.rt.flags(),
                 rt_requested: self.rt_requested,
             },
+            io_errors: self.io.error_count(),
         }
     }
 

@@ -1,8 +1,9 @@
 //! The `RobotIo` seam: how the daemon's loop reads the robot's sensors and writes its goals.
 //!
 //! A backend delivers the freshest [`RobotState`] it has (never blocking) and takes one
-//! [`JointGoals`] per tick. Backends: [`sim`] (the in-process simulator, the default), and the
-//! hardware backends of later work (shared memory, CAN) behind the same trait.
+//! [`JointGoals`] per tick. Backends: [`sim`] (the in-process simulator, the default), [`shm`]
+//! (iceoryx2 topics to a driver process) and [`can`] (SocketCAN, MIT-protocol actuators).
+//! [`virtual_robot`] puts the simulator on the far side of a hardware backend's bus.
 //!
 //! Units: SI, angles in rad (URDF joint convention), times in ns on `CLOCK_MONOTONIC`
 //! (the daemon's clock; [`RobotState`] stamps say when each part was last updated).
@@ -10,7 +11,10 @@
 //! RT contract: [`RobotIo::read`] and [`RobotIo::write`] are called from the real-time loop:
 //! they allocate nothing, take no locks, never block and never panic.
 
+pub mod can;
+pub mod shm;
 pub mod sim;
+pub mod virtual_robot;
 
 use nalgebra::{UnitQuaternion, Vector3};
 
@@ -104,6 +108,39 @@ pub trait RobotIo {
         false
     }
 
+    /// How many transport errors the backend has counted so far (rejected frames, timeouts,
+    /// dropped sends; 0 for backends without a transport). RT-safe.
+    fn error_count(&self) -> u32 {
+        0
+    }
+
     /// Torque off and release the hardware (not RT; called once at exit).
     fn shutdown(&mut self);
+}
+
+/// A boxed backend is a backend (so that the daemon can choose one at run time).
+impl<T: RobotIo + ?Sized> RobotIo for Box<T> {
+    fn name(&self) -> &'static str {
+        (**self).name()
+    }
+
+    fn read(&mut self, now_ns: u64) -> &RobotState {
+        (**self).read(now_ns)
+    }
+
+    fn write(&mut self, goals: &JointGoals) {
+        (**self).write(goals)
+    }
+
+    fn failed(&self) -> bool {
+        (**self).failed()
+    }
+
+    fn error_count(&self) -> u32 {
+        (**self).error_count()
+    }
+
+    fn shutdown(&mut self) {
+        (**self).shutdown()
+    }
 }

@@ -439,6 +439,9 @@ pub struct StatusMsg {
     pub fused_roll_rad: f64,
     /// Loop statistics.
     pub stats: LoopStatsMsg,
+    /// Transport errors the backend has counted (rejected frames, timeouts, dropped sends;
+    /// [`crate::io::RobotIo::error_count`]).
+    pub io_errors: u32,
 }
 
 /// One tick of telemetry.

@@ -84,7 +84,11 @@ pub(super) fn read(path: &Path) -> Result<Description, Problems> {
 }
 
 fn describe(rd: &mut Reader, root: &Table) -> Option<Description> {
-    rd.unknown_keys(root, "", &["robot", "frames", "joints", "servos"]);
+    rd.unknown_keys(root, "", &["robot", "frames", "joints", "servos", "can"]);
+    // The optional CAN mapping (for `io = "can"`) is validated with everything else.
+    if let Some(can) = root.get("can") {
+        crate::io::can::config::read_robot_section(rd, can);
+    }
     let robot = rd.table(root, "", "robot");
     let (name, urdf_file) = match robot {
         Some(t) => {

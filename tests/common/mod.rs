@@ -1,6 +1,8 @@
 //! Helpers shared by the integration tests.
 #![allow(dead_code, clippy::unwrap_used, clippy::expect_used, clippy::panic)]
 
+pub mod daemon;
+
 use nalgebra::{UnitQuaternion, Vector3};
 use upright::engine::{Direction, Input};
 use upright::joints::JointArray;

@@ -1,0 +1,37 @@
+#!/usr/bin/env bash
+# scripts/can-tests.sh [TEST-FILTER...]: the CAN bus tests (tests/can_bus.rs) on a real vcan0.
+#
+# Builds the test binary and the binaries it starts (uprightd, uprightctl, upright) on the host,
+# then runs it inside a QEMU guest with SocketCAN and vcan0 (scripts/vcan-vm.sh) with
+# UPRIGHT_REQUIRE_VCAN=1, so that a missing bus is a failure rather than a skip. Needs root
+# (see vcan-vm.sh); extra arguments go to the test binary (e.g. a test name filter).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+start=$(date +%s)
+build_log=$(mktemp)
+trap 'rm -f "$build_log"' EXIT
+if ! cargo test --no-run --test can_bus 2>"$build_log"; then
+  cat "$build_log" >&2
+  exit 1
+fi
+bin=$(sed -n 's/^ *Executable tests\/can_bus.rs (\(.*\))$/\1/p' "$build_log" | tail -n 1)
+[ -x "$bin" ] || { cat "$build_log" >&2; echo "can-tests: no test binary found" >&2; exit 1; }
+built=$(date +%s)
+echo "can-tests: built in $((built - start)) s; running $bin in the VM" >&2
+
+# The stand-up test needs real-time pace: only a KVM guest keeps it (see tests/can_bus.rs).
+extra=()
+if [ -w /dev/kvm ] && grep -qwE 'vmx|svm' /proc/cpuinfo && [ ! -d /sys/module/kvm_pvm ] \
+   && [ "${UPRIGHT_VM_ACCEL:-auto}" != tcg ]; then
+  extra+=(--include-ignored)
+else
+  echo "can-tests: no KVM: the stand-up test (real-time pace) is left out" >&2
+fi
+
+set +e
+scripts/vcan-vm.sh env UPRIGHT_REQUIRE_VCAN=1 RUST_BACKTRACE=1 "$bin" --test-threads=1 --nocapture "${extra[@]}" "$@"
+status=$?
+set -e
+echo "can-tests: VM run $(( $(date +%s) - built )) s, total $(( $(date +%s) - start )) s, status $status" >&2
+exit "$status"

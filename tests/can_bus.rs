@@ -1,0 +1,610 @@
+//! CAN tests on a real (virtual) bus: `vcan0`.
+//!
+//! They need a kernel with SocketCAN and a `vcan0` interface. Without one (`socket(AF_CAN)`
+//! fails, or there is no `vcan0`) each test prints why and returns early, unless
+//! `UPRIGHT_REQUIRE_VCAN` is set: then absence is a failure. CI runs them inside a QEMU guest
+//! that has vcan0 (`scripts/can-tests.sh`, which sets `UPRIGHT_REQUIRE_VCAN=1`), so passing
+//! here without a bus proves nothing.
+//!
+//! - the backend against a fake actuator thread (torque only after every actuator answered,
+//!   a silent actuator named in the start-up error, goals clamped and NaN-free on the bus);
+//! - end to end: `uprightd` (`io = "can"`) against `upright virtual-robot --io can`: our
+//!   frames seen by `candump`, an unknown id and a wrong-length reply sent with `cansend`
+//!   counted (in `io_errors`, and by kind in the daemon's final counters); a commanded
+//!   stand-up with `uprightctl stand-up --wait` (ignored unless the pace can be real time);
+//! - a virtual robot going silent latches the watchdog's stale faults.
+//!
+//! The tests share `vcan0`, so they take a lock and run one at a time.
+#![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
+
+use std::path::{Path, PathBuf};
+use std::process::{Child, Command, Stdio};
+use std::sync::Mutex;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::{Duration, Instant};
+
+use serde_json::Value;
+use socketcan::{CanSocket, Socket};
+use upright::daemon::clock::Clock;
+use upright::io::can::codec::{self, EncodeCounters, MitReply, Special};
+use upright::io::can::{self as can, CanIo, CanRobot, CanSettings, RxFrame};
+use upright::io::{JointGoals, RobotIo};
+use upright::joints::{JointArray, Role};
+use upright::model::RobotModel;
+
+const UPRIGHTD: &str = env!("CARGO_BIN_EXE_uprightd");
+const UPRIGHTCTL: &str = env!("CARGO_BIN_EXE_uprightctl");
+const UPRIGHT: &str = env!("CARGO_BIN_EXE_upright");
+const BUS: &str = "vcan0";
+
+static BUS_LOCK: Mutex<()> = Mutex::new(());
+
+/// Whether vcan0 can be used; panics instead of skipping when `UPRIGHT_REQUIRE_VCAN` is set.
+fn vcan_available(test: &str) -> bool {
+    let err = match CanSocket::open(BUS) {
+        Ok(_) => return true,
+        Err(e) => e,
+    };
+    let why = if err.raw_os_error() == Some(97) {
+        format!("this kernel has no SocketCAN (socket(AF_CAN): {err})")
+    } else {
+        format!("cannot open {BUS}: {err}")
+    };
+    if std::env::var_os("UPRIGHT_REQUIRE_VCAN").is_some() {
+        panic!("{test}: UPRIGHT_REQUIRE_VCAN is set but {why}");
+    }
+    eprintln!(
+        "{test}: SKIPPED (not a pass): {why}; run scripts/can-tests.sh to run it in a VM with vcan0"
+    );
+    false
+}
+
+fn lock() -> std::sync::MutexGuard<'static, ()> {
+    BUS_LOCK.lock().unwrap_or_else(|e| e.into_inner())
+}
+
+fn wolfgang() -> (RobotModel, CanRobot) {
+    let model = RobotModel::bundled("wolfgang").expect("wolfgang");
+    let robot = CanRobot::load(&model.dir).expect("wolfgang [can]");
+    (model, robot)
+}
+
+/// What the fake actuators saw, in order.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Seen {
+    Exit(Role),
+    Enter(Role),
+    Command(Role, codec::MitCommand),
+    ReplySent(Role),
+}
+
+/// Fake MIT actuators on vcan0: answer every frame to the ids of `answering` roles with their
+/// fixed position `q_rad` (joint frame), record everything, until `stop`.
+fn fake_actuators(
+    robot: &CanRobot,
+    answering: &[Role],
+    q_rad: f64,
+    stop: &AtomicBool,
+) -> Vec<Seen> {
+    let sock = can::open_socket(BUS).expect("fake actuator socket");
+    let mut seen = Vec::new();
+    let mut n = EncodeCounters::default();
+    while !stop.load(Ordering::Relaxed) {
+        let Ok(f) = sock.read_frame() else {
+            std::thread::sleep(Duration::from_micros(200));
+            continue;
+        };
+        let RxFrame::Data { id, data } = can::rx_frame(&f) else {
+            continue;
+        };
+        let Some(role) = Role::ALL
+            .iter()
+            .copied()
+            .find(|r| u32::from(robot.joints[*r].id) == id)
+        else {
+            continue;
+        };
+        let j = robot.joints[role];
+        match codec::special(data) {
+            Some(Special::EnterMotorMode) => seen.push(Seen::Enter(role)),
+            Some(Special::ExitMotorMode) => seen.push(Seen::Exit(role)),
+            Some(Special::SetZero) => {}
+            None => seen.push(Seen::Command(
+                role,
+                codec::decode_command(data, &j.model.range).expect("8-byte command"),
+            )),
+        }
+        if answering.contains(&role) {
+            let b = codec::encode_reply(
+                &MitReply {
+                    id: j.id,
+                    position_rad: j.to_actuator_rad(q_rad),
+                    velocity_rad_s: 0.0,
+                    torque_nm: 0.0,
+                },
+                &j.model.range,
+                &mut n,
+            );
+            let frame = can::data_frame(robot.host_id, &b).expect("frame");
+            sock.write_frame(&frame).expect("reply");
+            seen.push(Seen::ReplySent(role));
+        }
+    }
+    seen
+}
+
+#[test]
+fn a_silent_actuator_is_a_startup_error_naming_it_and_torque_stays_off() {
+    if !vcan_available("a_silent_actuator_is_a_startup_error") {
+        return;
+    }
+    let _bus = lock();
+    let (model, robot) = wolfgang();
+    let stop = AtomicBool::new(false);
+    let answering: Vec<Role> = Role::ALL
+        .iter()
+        .copied()
+        .filter(|r| *r != Role::RKnee)
+        .collect();
+    let settings = CanSettings {
+        interfaces: vec![BUS.into()],
+        startup_timeout_s: 0.5,
+        stale_ms: 50.0,
+    };
+    let (result, seen) = std::thread::scope(|s| {
+        let fake = s.spawn(|| fake_actuators(&robot, &answering, 0.1, &stop));
+        std::thread::sleep(Duration::from_millis(50));
+        let r = CanIo::start(&model, &robot, &settings, Clock::start());
+        std::thread::sleep(Duration::from_millis(50));
+        stop.store(true, Ordering::Relaxed);
+        (r, fake.join().expect("fake"))
+    });
+    let err = result.expect_err("r_knee is silent").to_string();
+    assert!(err.contains("r_knee (id 0x24 on vcan0)"), "{err}");
+    assert!(err.contains("1 actuator(s)"), "{err}");
+    assert!(
+        !seen
+            .iter()
+            .any(|s| matches!(s, Seen::Enter(_) | Seen::Command(..))),
+        "torque was enabled although r_knee never answered: {seen:?}"
+    );
+}
+
+#[test]
+fn the_backend_round_trips_over_the_bus_and_enables_torque_only_after_every_answer() {
+    if !vcan_available("the_backend_round_trips_over_the_bus") {
+        return;
+    }
+    let _bus = lock();
+    let (model, robot) = wolfgang();
+    let stop = AtomicBool::new(false);
+    let settings = CanSettings {
+        interfaces: vec![BUS.into()],
+        startup_timeout_s: 2.0,
+        stale_ms: 50.0,
+    };
+    let clock = Clock::start();
+    let (state, counters, seen) = std::thread::scope(|s| {
+        let fake = s.spawn(|| fake_actuators(&robot, &Role::ALL, 0.2, &stop));
+        std::thread::sleep(Duration::from_millis(50));
+        let mut io = CanIo::start(&model, &robot, &settings, clock).expect("start");
+        let mut goals = JointGoals {
+            position_rad: JointArray::splat(0.2),
+            velocity_rad_s: JointArray::splat(0.0),
+            stiffness: 0.5,
+        };
+        goals.position_rad[Role::LKnee] = 100.0; // beyond the limit: clamped
+        goals.position_rad[Role::LElbow] = f64::NAN; // NaN: the last good goal
+        let mut state = None;
+        for _ in 0..50 {
+            io.write(&goals);
+            std::thread::sleep(Duration::from_millis(2));
+            state = Some(*io.read(clock.now_ns()));
+        }
+        let counters = io.counters();
+        io.shutdown();
+        std::thread::sleep(Duration::from_millis(50));
+        stop.store(true, Ordering::Relaxed);
+        (state.expect("state"), counters, fake.join().expect("fake"))
+    });
+    // Torque on only after every actuator had replied.
+    let first_enter = seen
+        .iter()
+        .position(|s| matches!(s, Seen::Enter(_)))
+        .expect("enter-motor-mode sent");
+    for r in Role::ALL {
+        assert!(
+            seen[..first_enter].contains(&Seen::ReplySent(r)),
+            "{r:?} had not answered before torque was enabled"
+        );
+    }
+    assert!(
+        !seen[..first_enter]
+            .iter()
+            .any(|s| matches!(s, Seen::Command(..))),
+        "a command before enter-motor-mode"
+    );
+    // The measured state came back over the bus.
+    for r in Role::ALL {
+        assert!(
+            (state.joints_rad[r] - 0.2).abs() < 1e-3,
+            "{r:?}: {}",
+            state.joints_rad[r]
+        );
+    }
+    assert!(state.joints_t_ns > 0);
+    // Commands: gains = stiffness × configured, goal clamped to the joint limit, no NaN.
+    let commands = |role: Role| -> Vec<codec::MitCommand> {
+        seen.iter()
+            .filter_map(|s| match s {
+                Seen::Command(r, c) if *r == role => Some(*c),
+                _ => None,
+            })
+            .collect()
+    };
+    let knee = robot.joints[Role::RKnee];
+    let last = *commands(Role::RKnee).last().expect("r_knee commands");
+    assert!((last.kp - 0.5 * knee.model.kp).abs() < 0.2, "{last:?}");
+    assert!(
+        (knee.to_joint_rad(last.position_rad) - 0.2).abs() < 1e-3,
+        "{last:?}"
+    );
+    let upper = model.limits[Role::LKnee].upper_rad;
+    let lk = robot.joints[Role::LKnee];
+    let last = *commands(Role::LKnee).last().expect("l_knee commands");
+    assert!(
+        (lk.to_joint_rad(last.position_rad) - upper).abs() < 1e-3,
+        "{last:?} vs {upper}"
+    );
+    let el = robot.joints[Role::LElbow];
+    for c in commands(Role::LElbow) {
+        assert!(c.position_rad.is_finite());
+        assert!(
+            (el.to_joint_rad(c.position_rad) - 0.2).abs() < 1e-3,
+            "{c:?}"
+        );
+    }
+    assert!(counters.nan >= 1, "{counters:?}");
+    assert_eq!(
+        counters.unknown_id + counters.wrong_length,
+        0,
+        "{counters:?}"
+    );
+    // Shutdown: exit-motor-mode to every actuator.
+    let last_exit = seen.iter().rposition(|s| matches!(s, Seen::Exit(_)));
+    assert!(
+        last_exit > Some(first_enter),
+        "no exit-motor-mode at shutdown"
+    );
+}
+
+// ------------------------------------------------------------------------------ end to end
+
+fn unique(name: &str) -> String {
+    let nanos = std::time::SystemTime::now()
+        .duration_since(std::time::UNIX_EPOCH)
+        .map_or(0, |d| d.subsec_nanos());
+    format!("{name}-{}-{nanos}", std::process::id())
+}
+
+/// Processes a test started; killed (and the directory removed) when dropped.
+struct Rig {
+    children: Vec<(&'static str, Child)>,
+    dir: PathBuf,
+    prefix: String,
+}
+
+impl Rig {
+    fn new(name: &str) -> Rig {
+        let id = unique(name);
+        let dir = std::env::temp_dir().join(format!("upright-can-test-{id}"));
+        std::fs::create_dir_all(&dir).expect("temp dir");
+        Rig {
+            children: Vec::new(),
+            dir,
+            prefix: format!("upright-test/{id}/"),
+        }
+    }
+
+    fn spawn(&mut self, name: &'static str, program: &str, args: &[&str]) {
+        let log = std::fs::File::create(self.dir.join(format!("{name}.log"))).expect("log");
+        let child = Command::new(program)
+            .args(args)
+            .stdin(Stdio::null())
+            .stdout(log.try_clone().expect("log"))
+            .stderr(log)
+            .spawn()
+            .unwrap_or_else(|e| panic!("start {program}: {e}"));
+        self.children.push((name, child));
+    }
+
+    fn virtual_robot(&mut self, extra: &[&str]) {
+        let mut args = vec![
+            "virtual-robot",
+            "--robot",
+            "wolfgang",
+            "--io",
+            "can",
+            "--bus",
+            BUS,
+        ];
+        args.extend_from_slice(extra);
+        self.spawn("virtual-robot", UPRIGHT, &args);
+    }
+
+    /// Starts uprightd with `io = "can"` on vcan0; the virtual robot must be running.
+    fn daemon(&mut self, sections: &str) {
+        let config = self.dir.join("uprightd.toml");
+        // The VM runs everything under software emulation on shared cores: a 100 Hz loop and
+        // wide stale/overrun/tracking limits are what it keeps (each fault test still makes its fault
+        // for certain: a silent robot is stale for ever).
+        let text = format!(
+            "[daemon]\nrobot = \"wolfgang\"\nprefix = \"{}\"\nio = \"can\"\nrate_hz = 100\n\
+             [recorder]\ndir = \"recorder\"\n\
+             [watchdog]\nstale_ms = 1000\nstartup_s = 5\noverrun_streak = 1000\n\
+             tracking_error_rad = 1.5\ntracking_s = 5\n\
+             [can]\ninterfaces = [\"{BUS}\"]\nstartup_timeout_s = 10\nstale_ms = 2000\n{sections}\n",
+            self.prefix
+        );
+        std::fs::write(&config, text).expect("config");
+        let config = config.to_string_lossy().into_owned();
+        self.spawn("uprightd", UPRIGHTD, &["--config", &config]);
+        self.wait_for("the daemon to answer", 60.0, |_| true);
+    }
+
+    fn ctl(&self, args: &[&str]) -> std::process::Output {
+        Command::new(UPRIGHTCTL)
+            .arg("--prefix")
+            .arg(&self.prefix)
+            .args(args)
+            .stdin(Stdio::null())
+            .output()
+            .expect("uprightctl")
+    }
+
+    fn status(&self) -> Option<Value> {
+        let out = self.ctl(&["status", "--json"]);
+        out.status
+            .success()
+            .then(|| serde_json::from_slice(&out.stdout).ok())
+            .flatten()
+    }
+
+    fn logs(&self) -> String {
+        let mut s = String::new();
+        for (name, _) in &self.children {
+            let text =
+                std::fs::read_to_string(self.dir.join(format!("{name}.log"))).unwrap_or_default();
+            // candump's is long: its end is enough.
+            let lines: Vec<&str> = text.lines().collect();
+            let text = lines[lines.len().saturating_sub(30)..].join("\n");
+            s.push_str(&format!("--- {name}.log\n{text}\n"));
+        }
+        s
+    }
+
+    fn wait_for(&mut self, what: &str, timeout_s: f64, pred: impl Fn(&Value) -> bool) -> Value {
+        let end = Instant::now() + Duration::from_secs_f64(timeout_s);
+        let mut last = None;
+        while Instant::now() < end {
+            let exited = self
+                .children
+                .iter_mut()
+                .find_map(|(name, c)| c.try_wait().ok().flatten().map(|st| (*name, st)));
+            if let Some((name, st)) = exited {
+                panic!(
+                    "{name} exited ({st}) while waiting for {what}\n{}",
+                    self.logs()
+                );
+            }
+            if let Some(s) = self.status() {
+                if pred(&s) {
+                    return s;
+                }
+                last = Some(s);
+            }
+            std::thread::sleep(Duration::from_millis(200));
+        }
+        panic!(
+            "timed out after {timeout_s} s waiting for {what}; last status {last:?}\n{}",
+            self.logs()
+        );
+    }
+}
+
+impl Drop for Rig {
+    fn drop(&mut self) {
+        // The daemon first (it sends exit-motor-mode), then the rest.
+        for (_, c) in self.children.iter_mut().rev() {
+            let _ = Command::new("kill")
+                .arg("-TERM")
+                .arg(c.id().to_string())
+                .stderr(Stdio::null())
+                .status();
+            let end = Instant::now() + Duration::from_secs(10);
+            while Instant::now() < end && matches!(c.try_wait(), Ok(None)) {
+                std::thread::sleep(Duration::from_millis(50));
+            }
+            let _ = c.kill();
+            let _ = c.wait();
+        }
+        if !std::thread::panicking() {
+            let _ = std::fs::remove_dir_all(&self.dir);
+        }
+    }
+}
+
+fn faults(s: &Value) -> Vec<String> {
+    s["faults"]
+        .as_array()
+        .map(|a| {
+            a.iter()
+                .filter_map(|v| v.as_str().map(String::from))
+                .collect()
+        })
+        .unwrap_or_default()
+}
+
+fn cansend(frame: &str) {
+    let ok = Command::new("cansend")
+        .args([BUS, frame])
+        .status()
+        .expect("cansend (can-utils) installed")
+        .success();
+    assert!(ok, "cansend {frame}");
+}
+
+/// `candump -L` lines `(t) vcan0 ID#DATA` with an 8-byte payload to `id`.
+fn dumped_commands(file: &Path, id: u32) -> usize {
+    let text = std::fs::read_to_string(file).unwrap_or_default();
+    let want = format!("{BUS} {id:03X}#");
+    text.lines()
+        .filter_map(|l| l.split_once(&want).map(|(_, data)| data.trim()))
+        .filter(|data| data.len() == 16)
+        .count()
+}
+
+/// SIGTERM to the daemon, then its final `can backend: counters` line (written at shutdown).
+fn daemon_counters(rig: &mut Rig) -> String {
+    let (_, child) = rig
+        .children
+        .iter_mut()
+        .find(|(n, _)| *n == "uprightd")
+        .expect("uprightd running");
+    let _ = Command::new("kill")
+        .arg("-TERM")
+        .arg(child.id().to_string())
+        .status();
+    let end = Instant::now() + Duration::from_secs(30);
+    while Instant::now() < end && matches!(child.try_wait(), Ok(None)) {
+        std::thread::sleep(Duration::from_millis(100));
+    }
+    let log = std::fs::read_to_string(rig.dir.join("uprightd.log")).unwrap_or_default();
+    log.lines()
+        .find(|l| l.contains("can backend: counters"))
+        .unwrap_or_else(|| panic!("no counters line in the daemon's log:\n{log}"))
+        .to_string()
+}
+
+/// `name: N` out of a `CanCounters` debug line.
+fn counter(line: &str, name: &str) -> u64 {
+    line.split_once(&format!("{name}: "))
+        .and_then(|(_, rest)| rest.split(|c: char| !c.is_ascii_digit()).next())
+        .and_then(|n| n.parse().ok())
+        .unwrap_or_else(|| panic!("no {name} in {line}"))
+}
+
+#[test]
+fn uprightd_drives_the_virtual_robot_over_can_and_counts_foreign_frames() {
+    if !vcan_available("uprightd_drives_the_virtual_robot_over_can") {
+        return;
+    }
+    let _bus = lock();
+    let (_, robot) = wolfgang();
+    let mut rig = Rig::new("can-interop");
+    rig.virtual_robot(&["--fall", "front", "--rate-hz", "200"]);
+    rig.daemon("[behaviour]\nauto_stand_up = false\n");
+    let s = rig.wait_for("lying front", 60.0, |s| s["lying"] == "front");
+    assert_eq!(s["io"], "can", "{s}");
+    // candump sees our 8-byte command frames to the configured ids.
+    let dump = rig.dir.join("candump.log");
+    let out = Command::new("timeout")
+        .args(["3", "candump", "-L", BUS])
+        .stdin(Stdio::null())
+        .output()
+        .expect("candump (can-utils) installed");
+    std::fs::write(&dump, &out.stdout).expect("candump log");
+    for role in [Role::RKnee, Role::LHipPitch, Role::HeadPan] {
+        let id = u32::from(robot.joints[role].id);
+        let n = dumped_commands(&dump, id);
+        assert!(
+            n > 10,
+            "candump: {n} command frames to 0x{id:03X} ({role:?})"
+        );
+    }
+    // Foreign frames: an unknown id, and a wrong-length reply naming a known actuator.
+    let errors_before = s["io_errors"].as_u64().expect("io_errors");
+    cansend("123#DEAD");
+    cansend(&format!(
+        "{:03X}#{:02X}0102",
+        robot.host_id,
+        robot.joints[Role::RKnee].id
+    ));
+    rig.wait_for("the foreign frames in io_errors", 20.0, |s| {
+        s["io_errors"]
+            .as_u64()
+            .is_some_and(|n| n >= errors_before + 2)
+    });
+    // By kind, from the daemon's final counters.
+    let line = daemon_counters(&mut rig);
+    println!("{line}");
+    assert_eq!(counter(&line, "unknown_id"), 1, "{line}");
+    assert_eq!(counter(&line, "wrong_length"), 1, "{line}");
+    assert_eq!(counter(&line, "bus_off"), 0, "{line}");
+    assert!(counter(&line, "accepted") > 1000, "{line}");
+}
+
+/// Needs real-time pace: under software emulation (a VM without KVM) on shared cores the
+/// guest cannot keep the loop and the simulator at rate, and the stand-up fails on stale data
+/// or tracking. `scripts/can-tests.sh` runs it when the VM has KVM (`--include-ignored`).
+#[test]
+#[ignore = "needs real-time pace (a KVM guest or a host with vcan): scripts/can-tests.sh runs it under KVM"]
+fn uprightd_stands_the_virtual_robot_up_over_can() {
+    if !vcan_available("uprightd_stands_the_virtual_robot_up_over_can") {
+        return;
+    }
+    let _bus = lock();
+    let mut rig = Rig::new("can-e2e");
+    rig.virtual_robot(&["--fall", "front", "--rate-hz", "500"]);
+    rig.daemon("[behaviour]\nauto_stand_up = false\n");
+    rig.wait_for("lying front", 60.0, |s| s["lying"] == "front");
+    let t0 = Instant::now();
+    let out = rig.ctl(&["stand-up", "--wait", "--timeout", "120"]);
+    let wall_s = t0.elapsed().as_secs_f64();
+    assert!(
+        out.status.success(),
+        "stand-up --wait failed: {}{}\nstatus {:?}\n{}",
+        String::from_utf8_lossy(&out.stdout),
+        String::from_utf8_lossy(&out.stderr),
+        rig.status(),
+        rig.logs()
+    );
+    let s = rig.status().expect("status");
+    assert_eq!(s["state"], "standing", "{s}");
+    assert!(faults(&s).is_empty(), "{s}");
+    println!(
+        "stand-up over CAN: time to stand {:.2} s (daemon), uprightctl wall {wall_s:.2} s",
+        s["last_time_to_stand_s"].as_f64().unwrap_or(f64::NAN)
+    );
+}
+
+#[test]
+fn a_virtual_robot_going_silent_latches_the_stale_faults() {
+    if !vcan_available("a_virtual_robot_going_silent") {
+        return;
+    }
+    let _bus = lock();
+    let mut rig = Rig::new("can-silent");
+    rig.virtual_robot(&[
+        "--fall",
+        "front",
+        "--rate-hz",
+        "200",
+        "--silent-after-s",
+        "3",
+    ]);
+    rig.daemon("[behaviour]\nauto_stand_up = false\n");
+    let s = rig.wait_for("the stale faults", 60.0, |s| {
+        let f = faults(s);
+        f.contains(&"stale-joints".to_string()) || f.contains(&"stale-imu".to_string())
+    });
+    println!(
+        "silent robot: faults {:?}, state {}",
+        faults(&s),
+        s["state"]
+    );
+    // Latched: still there a while later.
+    std::thread::sleep(Duration::from_millis(500));
+    let s = rig.status().expect("status");
+    assert!(!faults(&s).is_empty(), "{s}");
+}
