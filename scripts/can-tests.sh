@@ -20,12 +20,12 @@ bin=$(sed -n 's/^ *Executable tests\/can_bus.rs (\(.*\))$/\1/p' "$build_log" | t
 built=$(date +%s)
 echo "can-tests: built in $((built - start)) s; running $bin in the VM" >&2
 
-# The stand-up test needs real-time pace: only a KVM guest keeps it (see tests/can_bus.rs).
-extra=()
-if [ -w /dev/kvm ] && grep -qwE 'vmx|svm' /proc/cpuinfo && [ ! -d /sys/module/kvm_pvm ] \
-   && [ "${UPRIGHT_VM_ACCEL:-auto}" != tcg ]; then
-  extra+=(--include-ignored)
-else
+# Every test in tests/can_bus.rs is #[ignore]d on the host (no bus): run them here with
+# --ignored. The stand-up test needs real-time pace, which only a KVM guest keeps.
+extra=(--ignored)
+if ! { [ -w /dev/kvm ] && grep -qwE 'vmx|svm' /proc/cpuinfo && [ ! -d /sys/module/kvm_pvm ] \
+   && [ "${UPRIGHT_VM_ACCEL:-auto}" != tcg ]; }; then
+  extra+=(--skip uprightd_stands_the_virtual_robot_up_over_can)
   echo "can-tests: no KVM: the stand-up test (real-time pace) is left out" >&2
 fi
 

@@ -81,6 +81,19 @@ if [ -z "$pkg" ] || [ ! -e "$cache/$pkg/ready" ]; then
       rm -f "$cache/$pkg/vmlinux"
     fi
   fi
+  touch "$cache/$pkg/ready"
+  echo "$pkg" > "$cache/current"
+fi
+kroot=$cache/$pkg/root
+kver=$(ls "$kroot/lib/modules")
+kernel=$kroot/boot/vmlinuz-$kver
+[ -s "$cache/$pkg/vmlinux" ] && kernel=$cache/$pkg/vmlinux
+
+# The initramfs carries this script's guest init, so it is keyed by this script's hash: an
+# edited script never boots a stale init.
+initrd=$cache/$pkg/initrd-$(sha256sum "$0" | cut -c1-16).cpio
+if [ ! -s "$initrd" ]; then
+  kver=$(ls "$cache/$pkg/root/lib/modules")
   # initramfs: static busybox plus the modules for 9p over virtio-pci and for CAN.
   work=$(mktemp -d)
   mkdir -p "$work"/{bin,dev,proc,sys,host,ctl,mods}
@@ -114,6 +127,9 @@ mount -t tmpfs -o mode=1777 tmpfs /host/dev/shm
 mount -t devpts -o ptmxmode=666 devpts /host/dev/pts
 mount -t proc proc /host/proc
 mount -t sysfs sysfs /host/sys
+# The working directory may lie under one of the fresh tmpfs mounts (a clone in /tmp): make
+# its mount point there first.
+mkdir -p "/host$CWD" 2>/dev/null || true
 mount -t 9p -o "$p9,cache=mmap" cwd "/host$CWD" || die "cannot mount $CWD read-write"
 # The guest kernel's modules where modprobe looks (a tmpfs over the host's read-only ones).
 lib=/host/lib; [ -L "$lib" ] && lib=/host/usr/lib
@@ -131,15 +147,9 @@ umount /proc /sys
 exec switch_root /host /bin/bash /run/vcan-vm/stage2
 INIT
   chmod +x "$work/init"
-  (cd "$work" && find . | /bin/busybox cpio -o -H newc 2>/dev/null) > "$cache/$pkg/initrd.cpio"
+  (cd "$work" && find . | /bin/busybox cpio -o -H newc 2>/dev/null) > "$initrd.tmp" && mv "$initrd.tmp" "$initrd"
   rm -rf "$work"
-  touch "$cache/$pkg/ready"
-  echo "$pkg" > "$cache/current"
 fi
-kroot=$cache/$pkg/root
-kver=$(ls "$kroot/lib/modules")
-kernel=$kroot/boot/vmlinuz-$kver
-[ -s "$cache/$pkg/vmlinux" ] && kernel=$cache/$pkg/vmlinux
 
 # ---------------------------------------------------------------------------- this run
 ctl=$(mktemp -d /tmp/vcan-vm.XXXXXX)
@@ -198,7 +208,7 @@ timeout --foreground -k 5 "$limit" qemu-system-x86_64 -nodefaults -no-user-confi
   -chardev "file,id=out,path=$ctl/out" -serial chardev:out \
   -chardev "file,id=err,path=$ctl/err" -serial chardev:err \
   -chardev "file,id=con,path=$ctl/console.log" -serial chardev:con \
-  -kernel "$kernel" -initrd "$cache/$pkg/initrd.cpio" \
+  -kernel "$kernel" -initrd "$initrd" \
   -append "$console panic=-1 8250.nr_uarts=3 rootfstype=ramfs" \
   -fsdev "local,id=host,path=/,security_model=none,readonly=on,multidevs=remap" \
   -device virtio-9p-pci,fsdev=host,mount_tag=host \

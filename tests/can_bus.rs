@@ -1,10 +1,10 @@
 //! CAN tests on a real (virtual) bus: `vcan0`.
 //!
-//! They need a kernel with SocketCAN and a `vcan0` interface. Without one (`socket(AF_CAN)`
-//! fails, or there is no `vcan0`) each test prints why and returns early, unless
-//! `UPRIGHT_REQUIRE_VCAN` is set: then absence is a failure. CI runs them inside a QEMU guest
-//! that has vcan0 (`scripts/can-tests.sh`, which sets `UPRIGHT_REQUIRE_VCAN=1`), so passing
-//! here without a bus proves nothing.
+//! They need a kernel with SocketCAN and a `vcan0` interface, so they are `#[ignore]`d in a
+//! plain `cargo test` (shown as ignored, never as passed). `scripts/can-tests.sh` runs them
+//! with `--ignored` inside a QEMU guest that has vcan0 and sets `UPRIGHT_REQUIRE_VCAN=1`; run
+//! by hand without a bus, each test prints why and returns early unless that variable is set,
+//! in which case absence is a failure.
 //!
 //! - the backend against a fake actuator thread (torque only after every actuator answered,
 //!   a silent actuator named in the start-up error, goals clamped and NaN-free on the bus);
@@ -134,6 +134,7 @@ fn fake_actuators(
 }
 
 #[test]
+#[ignore = "needs a real vcan0: scripts/can-tests.sh runs it in a QEMU guest"]
 fn a_silent_actuator_is_a_startup_error_naming_it_and_torque_stays_off() {
     if !vcan_available("a_silent_actuator_is_a_startup_error") {
         return;
@@ -171,6 +172,7 @@ fn a_silent_actuator_is_a_startup_error_naming_it_and_torque_stays_off() {
 }
 
 #[test]
+#[ignore = "needs a real vcan0: scripts/can-tests.sh runs it in a QEMU guest"]
 fn the_backend_round_trips_over_the_bus_and_enables_torque_only_after_every_answer() {
     if !vcan_available("the_backend_round_trips_over_the_bus") {
         return;
@@ -495,6 +497,7 @@ fn counter(line: &str, name: &str) -> u64 {
 }
 
 #[test]
+#[ignore = "needs a real vcan0: scripts/can-tests.sh runs it in a QEMU guest"]
 fn uprightd_drives_the_virtual_robot_over_can_and_counts_foreign_frames() {
     if !vcan_available("uprightd_drives_the_virtual_robot_over_can") {
         return;
@@ -548,7 +551,7 @@ fn uprightd_drives_the_virtual_robot_over_can_and_counts_foreign_frames() {
 /// guest cannot keep the loop and the simulator at rate, and the stand-up fails on stale data
 /// or tracking. `scripts/can-tests.sh` runs it when the VM has KVM (`--include-ignored`).
 #[test]
-#[ignore = "needs real-time pace (a KVM guest or a host with vcan): scripts/can-tests.sh runs it under KVM"]
+#[ignore = "needs a real vcan0 and real-time pace (a KVM guest): scripts/can-tests.sh runs it under KVM"]
 fn uprightd_stands_the_virtual_robot_up_over_can() {
     if !vcan_available("uprightd_stands_the_virtual_robot_up_over_can") {
         return;
@@ -579,6 +582,7 @@ fn uprightd_stands_the_virtual_robot_up_over_can() {
 }
 
 #[test]
+#[ignore = "needs a real vcan0: scripts/can-tests.sh runs it in a QEMU guest"]
 fn a_virtual_robot_going_silent_latches_the_stale_faults() {
     if !vcan_available("a_virtual_robot_going_silent") {
         return;
