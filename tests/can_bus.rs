@@ -17,12 +17,15 @@
 //! The tests share `vcan0`, so they take a lock and run one at a time.
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
 
+mod common;
+
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Stdio};
 use std::sync::Mutex;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
 
+use common::daemon::{UPRIGHTCTL, UPRIGHTD, faults, unique};
 use serde_json::Value;
 use socketcan::{CanSocket, Socket};
 use upright::daemon::clock::Clock;
@@ -32,8 +35,6 @@ use upright::io::{JointGoals, RobotIo};
 use upright::joints::{JointArray, Role};
 use upright::model::RobotModel;
 
-const UPRIGHTD: &str = env!("CARGO_BIN_EXE_uprightd");
-const UPRIGHTCTL: &str = env!("CARGO_BIN_EXE_uprightctl");
 const UPRIGHT: &str = env!("CARGO_BIN_EXE_upright");
 const BUS: &str = "vcan0";
 
@@ -282,13 +283,6 @@ fn the_backend_round_trips_over_the_bus_and_enables_torque_only_after_every_answ
 
 // ------------------------------------------------------------------------------ end to end
 
-fn unique(name: &str) -> String {
-    let nanos = std::time::SystemTime::now()
-        .duration_since(std::time::UNIX_EPOCH)
-        .map_or(0, |d| d.subsec_nanos());
-    format!("{name}-{}-{nanos}", std::process::id())
-}
-
 /// Processes a test started; killed (and the directory removed) when dropped.
 struct Rig {
     children: Vec<(&'static str, Child)>,
@@ -434,17 +428,6 @@ impl Drop for Rig {
             let _ = std::fs::remove_dir_all(&self.dir);
         }
     }
-}
-
-fn faults(s: &Value) -> Vec<String> {
-    s["faults"]
-        .as_array()
-        .map(|a| {
-            a.iter()
-                .filter_map(|v| v.as_str().map(String::from))
-                .collect()
-        })
-        .unwrap_or_default()
 }
 
 fn cansend(frame: &str) {

@@ -101,7 +101,7 @@ fn daemon_tick_allocates_nothing() {
     use std::time::Duration;
     use upright::daemon::clock::Clock;
     use upright::daemon::recorder::FlightRecorder;
-    use upright::daemon::rt::{RtStatus, Ticker};
+    use upright::daemon::rt::Ticker;
     use upright::daemon::runner::{Daemon, LoopSettings};
     use upright::daemon::supervisor::{Behaviour, Supervisor};
     use upright::daemon::watchdog::WatchdogLimits;
@@ -147,10 +147,8 @@ fn daemon_tick_allocates_nothing() {
         rate_hz: 500.0,
         status_rate_hz: 50.0,
         dump_on_fault: true,
-        rt_requested: 0,
     };
     let rt = upright::daemon::rt::apply(&upright::daemon::rt::RtSettings::default());
-    let _: &RtStatus = &rt;
     let mut daemon = Daemon::new(
         supervisor,
         io,

@@ -15,7 +15,7 @@ use upright::daemon::clock::Clock;
 use upright::daemon::config::{DaemonConfig, IoKind};
 use upright::daemon::notify::Notifier;
 use upright::daemon::recorder::FlightRecorder;
-use upright::daemon::rt::{self, RT_AFFINITY, RT_MLOCKALL, RT_SCHED_FIFO, RT_TIMER_SLACK};
+use upright::daemon::rt;
 use upright::daemon::runner::{Daemon, LoopSettings};
 use upright::daemon::supervisor::Supervisor;
 use upright::engine::Engine;
@@ -152,16 +152,6 @@ fn run(
     };
     let capacity = (config.recorder.seconds * config.rate_hz).ceil() as usize;
     let recorder = FlightRecorder::start(capacity, &config.recorder.dir)?;
-    let r = &config.rt;
-    let requested = [
-        (r.lock_memory, RT_MLOCKALL),
-        (r.fifo_priority.is_some(), RT_SCHED_FIFO),
-        (r.cpu.is_some(), RT_AFFINITY),
-        (r.timer_slack_ns.is_some(), RT_TIMER_SLACK),
-    ]
-    .iter()
-    .filter(|(on, _)| *on)
-    .fold(0, |acc, (_, bit)| acc | bit);
     let rt_status = rt::apply(&config.rt);
     for line in rt_status.describe() {
         eprintln!("uprightd: rt: {line}");
@@ -188,7 +178,6 @@ fn run(
             rate_hz: config.rate_hz,
             status_rate_hz: config.status_rate_hz,
             dump_on_fault: config.recorder.dump_on_fault,
-            rt_requested: requested,
         },
         rt_status,
         &model.name,

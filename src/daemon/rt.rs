@@ -183,6 +183,16 @@ impl RtStatus {
     /// Bit set of the applied steps: [`RT_MLOCKALL`], [`RT_SCHED_FIFO`], [`RT_AFFINITY`],
     /// [`RT_TIMER_SLACK`].
     pub fn flags(&self) -> u32 {
+        self.bits(Step::is_applied)
+    }
+
+    /// Bit set of the requested steps (applied or denied), same bits as [`RtStatus::flags`].
+    pub fn requested_flags(&self) -> u32 {
+        self.bits(|step| step != Step::NotRequested)
+    }
+
+    /// Bit set of the steps for which `pick` holds.
+    fn bits(&self, pick: impl Fn(Step) -> bool) -> u32 {
         [
             (self.mlockall, RT_MLOCKALL),
             (self.sched_fifo, RT_SCHED_FIFO),
@@ -190,7 +200,7 @@ impl RtStatus {
             (self.timer_slack, RT_TIMER_SLACK),
         ]
         .iter()
-        .filter(|(step, _)| step.is_applied())
+        .filter(|(step, _)| pick(*step))
         .fold(0, |flags, (_, bit)| flags | bit)
     }
 

@@ -47,7 +47,6 @@ pub struct Daemon<Io: RobotIo> {
     worst_tick_ns: u64,
     last_tick_ns: u64,
     rt: RtStatus,
-    rt_requested: u32,
     robot: FixedStr<24>,
     notifier: Option<Notifier>,
     watchdog_every: u64,
@@ -67,8 +66,6 @@ pub struct LoopSettings {
     pub status_rate_hz: f64,
     /// Write a flight-recorder dump when a fault is latched.
     pub dump_on_fault: bool,
-    /// RT steps that were asked for (`rt` flag bits).
-    pub rt_requested: u32,
 }
 
 const fn wire_motion(m: Option<Motion>) -> WireMotion {
@@ -124,7 +121,6 @@ impl<Io: RobotIo> Daemon<Io> {
             worst_tick_ns: 0,
             last_tick_ns: 0,
             rt,
-            rt_requested: settings.rt_requested,
             robot: FixedStr::new(robot),
             notifier,
             watchdog_every,
@@ -266,7 +262,7 @@ impl<Io: RobotIo> Daemon<Io> {
                 p99_latency_ns: self.stats.percentile_ns(99.0),
                 worst_tick_ns: self.worst_tick_ns,
                 rt_flags: self.rt.flags(),
-                rt_requested: self.rt_requested,
+                rt_requested: self.rt.requested_flags(),
             },
             io_errors: self.io.error_count(),
         }
