@@ -21,16 +21,22 @@ built=$(date +%s)
 echo "can-tests: built in $((built - start)) s; running $bin in the VM" >&2
 
 # Every test in tests/can_bus.rs is #[ignore]d on the host (no bus): run them here with
-# --ignored. The stand-up test needs real-time pace, which only a KVM guest keeps.
-extra=(--ignored)
-if ! { [ -w /dev/kvm ] && grep -qwE 'vmx|svm' /proc/cpuinfo && [ ! -d /sys/module/kvm_pvm ] \
-   && [ "${UPRIGHT_VM_ACCEL:-auto}" != tcg ]; }; then
-  extra+=(--skip uprightd_stands_the_virtual_robot_up_over_can)
-  echo "can-tests: no KVM: the stand-up test (real-time pace) is left out" >&2
+# --ignored. The stand-up needs the simulator at real-time pace; a software-emulated guest
+# simulates about 8x slower than real time, so without KVM the daemon and the virtual robot of
+# that test run on a clock slowed 20x (UPRIGHT_CAN_SLOWDOWN, see tests/can_bus.rs).
+slowdown=${UPRIGHT_CAN_SLOWDOWN:-}
+if [ -z "$slowdown" ]; then
+  slowdown=1
+  if ! { [ -w /dev/kvm ] && grep -qwE 'vmx|svm' /proc/cpuinfo && [ ! -d /sys/module/kvm_pvm ] \
+     && [ "${UPRIGHT_VM_ACCEL:-auto}" != tcg ]; }; then
+    slowdown=20
+    echo "can-tests: no KVM: the stand-up runs on a clock slowed ${slowdown}x" >&2
+  fi
 fi
 
 set +e
-scripts/vcan-vm.sh env UPRIGHT_REQUIRE_VCAN=1 RUST_BACKTRACE=1 "$bin" --test-threads=1 --nocapture "${extra[@]}" "$@"
+scripts/vcan-vm.sh env UPRIGHT_REQUIRE_VCAN=1 UPRIGHT_CAN_SLOWDOWN="$slowdown" RUST_BACKTRACE=1 \
+  "$bin" --test-threads=1 --nocapture --ignored "$@"
 status=$?
 set -e
 echo "can-tests: VM run $(( $(date +%s) - built )) s, total $(( $(date +%s) - start )) s, status $status" >&2

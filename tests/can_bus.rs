@@ -11,8 +11,15 @@
 //! - end to end: `uprightd` (`io = "can"`) against `upright virtual-robot --io can`: our
 //!   frames seen by `candump`, an unknown id and a wrong-length reply sent with `cansend`
 //!   counted (in `io_errors`, and by kind in the daemon's final counters); a commanded
-//!   stand-up with `uprightctl stand-up --wait` (ignored unless the pace can be real time);
+//!   stand-up with `uprightctl stand-up --wait` at the daemon's production rate and limits;
 //! - a virtual robot going silent latches the watchdog's stale faults.
+//!
+//! The stand-up needs the simulator at real-time pace, which a software-emulated guest cannot
+//! keep (the physics runs about 8 times slower than real time there). With
+//! `UPRIGHT_CAN_SLOWDOWN=N` (set by `scripts/can-tests.sh` without KVM) the daemon
+//! (`clock_slowdown`) and the virtual robot (`--clock-slowdown`) both run on a clock N times
+//! slower than real time, so every period, limit and motion keeps its meaning; the test's own
+//! wall-clock timeouts scale with N.
 //!
 //! The tests share `vcan0`, so they take a lock and run one at a time.
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
@@ -288,10 +295,28 @@ struct Rig {
     children: Vec<(&'static str, Child)>,
     dir: PathBuf,
     prefix: String,
+    /// Wall s per clock s of the daemon and the virtual robot (1: real time).
+    slowdown: u32,
+}
+
+/// `UPRIGHT_CAN_SLOWDOWN` (default 1): see the module docs.
+fn slowdown_from_env() -> u32 {
+    match std::env::var("UPRIGHT_CAN_SLOWDOWN") {
+        Err(_) => 1,
+        Ok(v) => v
+            .parse()
+            .unwrap_or_else(|_| panic!("UPRIGHT_CAN_SLOWDOWN={v:?}: expected an integer")),
+    }
 }
 
 impl Rig {
+    /// A rig whose processes run in real time.
     fn new(name: &str) -> Rig {
+        Rig::slowed(name, 1)
+    }
+
+    /// A rig whose daemon and virtual robot run on a clock `slowdown` times slower.
+    fn slowed(name: &str, slowdown: u32) -> Rig {
         let id = unique(name);
         let dir = std::env::temp_dir().join(format!("upright-can-test-{id}"));
         std::fs::create_dir_all(&dir).expect("temp dir");
@@ -299,6 +324,7 @@ impl Rig {
             children: Vec::new(),
             dir,
             prefix: format!("upright-test/{id}/"),
+            slowdown,
         }
     }
 
@@ -324,28 +350,40 @@ impl Rig {
             "--bus",
             BUS,
         ];
+        let slowdown = self.slowdown.to_string();
+        args.extend_from_slice(&["--clock-slowdown", &slowdown]);
         args.extend_from_slice(extra);
         self.spawn("virtual-robot", UPRIGHT, &args);
     }
 
-    /// Starts uprightd with `io = "can"` on vcan0; the virtual robot must be running.
+    /// Starts uprightd with `io = "can"` on vcan0 (the virtual robot must be running). A
+    /// real-time rig runs a 100 Hz loop with wide stale/overrun/tracking limits, which is what
+    /// a software-emulated guest on shared cores keeps (each fault test still makes its fault
+    /// for certain: a silent robot is stale for ever). A slowed rig runs the production
+    /// defaults (500 Hz, the default watchdog limits) on its slowed clock.
     fn daemon(&mut self, sections: &str) {
         let config = self.dir.join("uprightd.toml");
-        // The VM runs everything under software emulation on shared cores: a 100 Hz loop and
-        // wide stale/overrun/tracking limits are what it keeps (each fault test still makes its fault
-        // for certain: a silent robot is stale for ever).
-        let text = format!(
-            "[daemon]\nrobot = \"wolfgang\"\nprefix = \"{}\"\nio = \"can\"\nrate_hz = 100\n\
-             [recorder]\ndir = \"recorder\"\n\
-             [watchdog]\nstale_ms = 1000\nstartup_s = 5\noverrun_streak = 1000\n\
+        let timing = if self.slowdown == 1 {
+            "rate_hz = 100\n[watchdog]\nstale_ms = 1000\nstartup_s = 5\noverrun_streak = 1000\n\
              tracking_error_rad = 1.5\ntracking_s = 5\n\
-             [can]\ninterfaces = [\"{BUS}\"]\nstartup_timeout_s = 10\nstale_ms = 2000\n{sections}\n",
+             [can]\nstartup_timeout_s = 10\nstale_ms = 2000\n"
+                .to_string()
+        } else {
+            format!("clock_slowdown = {}\n[can]\n", self.slowdown)
+        };
+        let text = format!(
+            "[daemon]\nrobot = \"wolfgang\"\nprefix = \"{}\"\nio = \"can\"\n{timing}\
+             interfaces = [\"{BUS}\"]\n[recorder]\ndir = \"recorder\"\n{sections}\n",
             self.prefix
         );
         std::fs::write(&config, text).expect("config");
         let config = config.to_string_lossy().into_owned();
         self.spawn("uprightd", UPRIGHTD, &["--config", &config]);
-        self.wait_for("the daemon to answer", 60.0, |_| true);
+        self.wait_for(
+            "the daemon to answer",
+            60.0 * f64::from(self.slowdown),
+            |_| true,
+        );
     }
 
     fn ctl(&self, args: &[&str]) -> std::process::Output {
@@ -530,22 +568,24 @@ fn uprightd_drives_the_virtual_robot_over_can_and_counts_foreign_frames() {
     assert!(counter(&line, "accepted") > 1000, "{line}");
 }
 
-/// Needs real-time pace: under software emulation (a VM without KVM) on shared cores the
-/// guest cannot keep the loop and the simulator at rate, and the stand-up fails on stale data
-/// or tracking. `scripts/can-tests.sh` runs it when the VM has KVM (`--include-ignored`).
+/// At the production rate and watchdog limits, on a clock slowed by `UPRIGHT_CAN_SLOWDOWN`
+/// when the guest cannot keep real-time pace (see the module docs).
 #[test]
-#[ignore = "needs a real vcan0 and real-time pace (a KVM guest): scripts/can-tests.sh runs it under KVM"]
+#[ignore = "needs a real vcan0: scripts/can-tests.sh runs it in a QEMU guest"]
 fn uprightd_stands_the_virtual_robot_up_over_can() {
     if !vcan_available("uprightd_stands_the_virtual_robot_up_over_can") {
         return;
     }
     let _bus = lock();
-    let mut rig = Rig::new("can-e2e");
+    let slowdown = slowdown_from_env();
+    let wall = |clock_s: f64| clock_s * f64::from(slowdown);
+    let mut rig = Rig::slowed("can-e2e", slowdown);
     rig.virtual_robot(&["--fall", "front", "--rate-hz", "500"]);
     rig.daemon("[behaviour]\nauto_stand_up = false\n");
-    rig.wait_for("lying front", 60.0, |s| s["lying"] == "front");
+    rig.wait_for("lying front", wall(30.0), |s| s["lying"] == "front");
     let t0 = Instant::now();
-    let out = rig.ctl(&["stand-up", "--wait", "--timeout", "120"]);
+    let timeout = wall(20.0).to_string();
+    let out = rig.ctl(&["stand-up", "--wait", "--timeout", &timeout]);
     let wall_s = t0.elapsed().as_secs_f64();
     assert!(
         out.status.success(),
@@ -558,9 +598,14 @@ fn uprightd_stands_the_virtual_robot_up_over_can() {
     let s = rig.status().expect("status");
     assert_eq!(s["state"], "standing", "{s}");
     assert!(faults(&s).is_empty(), "{s}");
+    assert_eq!(s["loop"]["rate_hz"], 500.0, "{s}");
     println!(
-        "stand-up over CAN: time to stand {:.2} s (daemon), uprightctl wall {wall_s:.2} s",
-        s["last_time_to_stand_s"].as_f64().unwrap_or(f64::NAN)
+        "stand-up over CAN: time to stand {:.2} s on the daemon clock (slowed {slowdown}x; \
+         uprightctl waited {wall_s:.1} s wall), attempt {}, overruns {}, io_errors {}",
+        s["last_time_to_stand_s"].as_f64().unwrap_or(f64::NAN),
+        s["attempt"],
+        s["loop"]["overruns"],
+        s["io_errors"]
     );
 }
 

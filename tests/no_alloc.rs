@@ -274,6 +274,7 @@ fn shm_io_read_write_allocates_nothing() {
             seed: 0,
             dt_s: 0.002,
             silent_after_s: None,
+            clock: upright::daemon::clock::Clock::start(),
         };
         std::thread::spawn(move || {
             let (model, motions) = common::load("wolfgang");

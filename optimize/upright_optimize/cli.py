@@ -55,6 +55,9 @@ def parser() -> argparse.ArgumentParser:
                    help="the same terrain seeds for every trial (default: new seeds per trial)")
     p.add_argument("--startup-trials", type=int, default=None,
                    help="random trials before the model (default: tpe 10, motpe 11*objectives-1, cmaes 1)")
+    p.add_argument("--cmaes-sigma", type=float, default=None,
+                   help="cmaes: initial step as a fraction of each range (default 1/6); e.g. 0.05 refines "
+                        "around the motions.toml values")
     p.add_argument("--max-self-collision-ticks", type=int, default=0,
                    help="a repetition with more self-collision ticks fails (default 0); -1: no limit")
     p.add_argument("--speed-factor", type=float, default=1.0,
@@ -97,6 +100,8 @@ def check(args) -> None:
         raise UsageError(f"--speed-factor must be >= 0, got {args.speed_factor}")
     if args.retries < 0:
         raise UsageError(f"--retries must be >= 0, got {args.retries}")
+    if args.cmaes_sigma is not None and not 0 < args.cmaes_sigma <= 1:
+        raise UsageError(f"--cmaes-sigma must be in (0, 1], got {args.cmaes_sigma}")
     try:
         args.objectives = scoring.parse_objectives(args.objectives)
     except ValueError as e:
@@ -162,6 +167,7 @@ def run(argv: list[str] | None = None) -> dict:
                  terrain_cm=args.terrain_cm, randomize=args.randomize,
                  early_termination=not args.no_early_termination, seed_base=args.seed_base,
                  fixed_seeds=args.fixed_seeds, sampler_seed=args.seed, startup_trials=args.startup_trials,
+                 cmaes_sigma=args.cmaes_sigma,
                  max_self_collision_ticks=None if args.max_self_collision_ticks < 0 else args.max_self_collision_ticks,
                  speed_factor=args.speed_factor or None, speed_guard=args.speed_guard, retries=args.retries,
                  worker_timeout_s=args.worker_timeout, enqueue_current=not args.no_enqueue_current,

@@ -45,9 +45,11 @@ def make_storage(spec: str):
 
 
 def make_sampler(name: str, n_objectives: int, seed: int | None, startup: int | None,
-                 x0: dict[str, float] | None):
+                 x0: dict[str, float] | None, sigma0: float | None = None):
     """A sampler. With the speed guard on, trials carry the constraint `speed_violation_s`
-    (Trial.set_constraint), which TPE, MOTPE and NSGA-II model; CMA-ES and random ignore it."""
+    (Trial.set_constraint), which TPE, MOTPE and NSGA-II model; CMA-ES and random ignore it.
+    CMA-ES starts at `x0` (the current motions.toml values) with step size `sigma0`, a fraction
+    of each parameter's range (Optuna's default when None: 1/6); a small one refines locally."""
     if name == "tpe":
         return optuna.samplers.TPESampler(multivariate=False, seed=seed,
                                           n_startup_trials=10 if startup is None else startup)
@@ -57,7 +59,7 @@ def make_sampler(name: str, n_objectives: int, seed: int | None, startup: int | 
         n = 11 * n_objectives - 1 if startup is None else startup
         return optuna.samplers.TPESampler(multivariate=True, seed=seed, n_startup_trials=n)
     if name == "cmaes":
-        return optuna.samplers.CmaEsSampler(x0=x0, seed=seed, warn_independent_sampling=False,
+        return optuna.samplers.CmaEsSampler(x0=x0, sigma0=sigma0, seed=seed, warn_independent_sampling=False,
                                             n_startup_trials=1 if startup is None else startup)
     if name == "random":
         return optuna.samplers.RandomSampler(seed=seed)
@@ -101,6 +103,7 @@ class Config:
     fixed_seeds: bool = False
     sampler_seed: int | None = None
     startup_trials: int | None = None
+    cmaes_sigma: float | None = None
     max_self_collision_ticks: int | None = 0
     speed_factor: float | None = 1.0
     speed_guard: str = "fail"  # fail: simulate but count as failed; reject: do not simulate; off
@@ -117,7 +120,7 @@ class Config:
 
 def create_study(cfg: Config, storage, name: str, searched: list[Param]):
     sampler = make_sampler(cfg.sampler, len(cfg.objectives), cfg.sampler_seed, cfg.startup_trials,
-                           {p.name: p.value for p in searched})
+                           {p.name: p.value for p in searched}, cfg.cmaes_sigma)
     n_dir = len(cfg.objectives) if cfg.multi else 1
     created = True
     try:

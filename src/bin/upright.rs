@@ -105,6 +105,10 @@ struct VirtualRobotArgs {
     /// (first enter-motor-mode frame).
     #[arg(long)]
     silent_after_s: Option<f64>,
+    /// Run N times slower than real time, on the same slowed clock as a daemon configured with
+    /// `[daemon] clock_slowdown = N` (for machines that cannot simulate at real-time pace).
+    #[arg(long, default_value_t = 1)]
+    clock_slowdown: u32,
 }
 
 fn virtual_robot(args: &VirtualRobotArgs) -> Result<(), String> {
@@ -126,12 +130,19 @@ fn virtual_robot(args: &VirtualRobotArgs) -> Result<(), String> {
     if !(50.0..=2000.0).contains(&args.rate_hz) {
         return Err(format!("--rate-hz {}: expected 50 to 2000", args.rate_hz));
     }
+    let max_slowdown = upright::daemon::clock::MAX_SLOWDOWN;
+    if !(1..=max_slowdown).contains(&args.clock_slowdown) {
+        return Err(format!(
+            "--clock-slowdown {}: expected 1 to {max_slowdown}",
+            args.clock_slowdown
+        ));
+    }
     let stop = Arc::new(AtomicBool::new(false));
     for sig in [signal_hook::consts::SIGTERM, signal_hook::consts::SIGINT] {
         signal_hook::flag::register(sig, Arc::clone(&stop))
             .map_err(|e| format!("cannot install signal handlers: {e}"))?;
     }
-    let clock = Clock::start();
+    let clock = Clock::start_slowed(args.clock_slowdown);
     let params = motions.params();
     let stance = Engine::new(&model, params).stance_joints();
     let options = SimOptions {
@@ -179,6 +190,7 @@ fn virtual_robot(args: &VirtualRobotArgs) -> Result<(), String> {
                 seed: args.seed,
                 dt_s: 1.0 / args.rate_hz,
                 silent_after_s: args.silent_after_s,
+                clock,
             };
             let report = virtual_robot::run(&model, params, &shm, &stop, || {
                 eprintln!(

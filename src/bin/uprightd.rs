@@ -123,7 +123,13 @@ fn run(
             .map_err(|e| format!("cannot start the signal thread: {e}"))?;
     }
     let ports = IpcBridge::start(&config.prefix).map_err(|e| e.to_string())?;
-    let clock = Clock::start();
+    let clock = Clock::start_slowed(config.clock_slowdown);
+    if clock.slowdown() > 1 {
+        eprintln!(
+            "uprightd: WARNING: the daemon clock runs {}x slower than real time (daemon.clock_slowdown): a test stand setting, never for a robot",
+            clock.slowdown()
+        );
+    }
     let supervisor = Supervisor::new(model, params, config.behaviour, config.watchdog);
     let stance = Engine::new(model, params).stance_joints();
     let io: Box<dyn RobotIo> = match config.io {

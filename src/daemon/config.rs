@@ -71,6 +71,10 @@ pub struct DaemonConfig {
     pub prefix: String,
     /// Backend.
     pub io: IoKind,
+    /// The daemon clock runs this many times slower than real time (default 1). Only for a
+    /// test stand whose virtual robot cannot keep real-time pace, which must then run with the
+    /// same `--clock-slowdown` (see [`crate::daemon::clock`]). Never on a robot.
+    pub clock_slowdown: u32,
     /// Real-time settings (`[rt]`).
     pub rt: RtSettings,
     /// State machine settings (`[behaviour]`).
@@ -97,7 +101,14 @@ const TOP: &[&str] = &[
     "can",
     "shm",
 ];
-const DAEMON: &[&str] = &["robot", "rate_hz", "status_rate_hz", "prefix", "io"];
+const DAEMON: &[&str] = &[
+    "robot",
+    "rate_hz",
+    "status_rate_hz",
+    "prefix",
+    "io",
+    "clock_slowdown",
+];
 const RT: &[&str] = &["fifo_priority", "cpu", "lock_memory", "timer_slack_ns"];
 const BEHAVIOUR: &[&str] = &[
     "auto_stand_up",
@@ -302,6 +313,12 @@ impl DaemonConfig {
                 ("shm", IoKind::Shm),
             ],
         );
+        let clock_slowdown = s.integer(
+            "clock_slowdown",
+            1,
+            i64::from(crate::daemon::clock::MAX_SLOWDOWN),
+            1,
+        ) as u32;
         let can = crate::io::can::config::read_daemon_section(&mut reader, top.get("can"));
 
         let mut s = Section {
@@ -445,6 +462,7 @@ impl DaemonConfig {
             status_rate_hz,
             prefix,
             io,
+            clock_slowdown,
             rt,
             behaviour,
             watchdog,
@@ -529,6 +547,9 @@ mod tests {
         assert_eq!(c.prefix, "upright/");
         assert_eq!(c.behaviour, Behaviour::default());
         assert_eq!(c.sim.fall, Some(Fall::Front));
+        assert_eq!(c.clock_slowdown, 1);
+        let slowed = parse("[daemon]\nclock_slowdown = 20\n").expect("valid");
+        assert_eq!(slowed.clock_slowdown, 20);
     }
 
     #[test]
@@ -564,13 +585,14 @@ mod tests {
     #[test]
     fn every_problem_is_named() {
         let e = parse(
-            "[daemon]\nrate_hz = 5\nspeed = 3\n[behaviour]\nmax_retries = -1\n[sim]\nfall = \"up\"\n[sim.faults]\nfreeze_joint = \"elbow\"\n[extra]\n",
+            "[daemon]\nrate_hz = 5\nspeed = 3\nclock_slowdown = 0\n[behaviour]\nmax_retries = -1\n[sim]\nfall = \"up\"\n[sim.faults]\nfreeze_joint = \"elbow\"\n[extra]\n",
         )
         .expect_err("bad config");
         let text = e.to_string();
         for needle in [
             "daemon.rate_hz",
             "daemon.speed",
+            "daemon.clock_slowdown",
             "behaviour.max_retries",
             "sim.fall",
             "\"up\"",
@@ -579,6 +601,6 @@ mod tests {
         ] {
             assert!(text.contains(needle), "{needle} missing in:\n{text}");
         }
-        assert_eq!(e.0.len(), 6, "{text}");
+        assert_eq!(e.0.len(), 7, "{text}");
     }
 }

@@ -6,7 +6,8 @@
 //! up ([`Ticker`]). Signals arrive as a counter: the first starts a safe shutdown, the second
 //! turns the torque off and ends the loop at once.
 //!
-//! Units: ns on the daemon clock ([`Clock`]).
+//! Units: ns on the daemon clock ([`Clock`]); on a slowed clock the loop's wall period is the
+//! period times the slowdown. Wake-up latencies and tick durations are wall ns.
 //!
 //! RT contract: [`Daemon::tick`] allocates nothing, takes no locks, never blocks and never
 //! panics (proved by `tests/no_alloc.rs`, which runs it with real iceoryx2 services and a
@@ -104,7 +105,7 @@ impl<Io: RobotIo> Daemon<Io> {
             .as_ref()
             .and_then(Notifier::watchdog_interval)
             .map_or(u64::MAX, |d| {
-                ((d.as_nanos() as u64 / 4) / period_ns.max(1)).max(1)
+                ((d.as_nanos() as u64 / 4) / clock.wall_ns(period_ns).max(1)).max(1)
             });
         Daemon {
             supervisor,
@@ -142,7 +143,7 @@ impl<Io: RobotIo> Daemon<Io> {
         if let Some(n) = &self.notifier {
             let _ = n.ready();
         }
-        let mut ticker = Ticker::new(self.period_ns);
+        let mut ticker = Ticker::new(self.clock.wall_ns(self.period_ns));
         loop {
             let wake = ticker.wait();
             self.tick(&wake);
@@ -178,7 +179,7 @@ impl<Io: RobotIo> Daemon<Io> {
         }
         self.notify(faults);
         self.last_faults = faults;
-        let tick_ns = self.clock.now_ns().saturating_sub(now_ns);
+        let tick_ns = super::rt::now_ns().saturating_sub(wake.woke_ns);
         self.last_tick_ns = tick_ns;
         self.worst_tick_ns = self.worst_tick_ns.max(tick_ns);
     }

@@ -1,8 +1,8 @@
 //! The in-process simulator backend (`io = "sim"`): the daemon's default, so that a fresh
 //! checkout runs it without a robot.
 //!
-//! A simulator thread steps a [`SimWorld`] at real-time pace (one [`WorldOptions::dt_s`] step
-//! per `dt_s` of wall time), applies the newest goals it has received and publishes the
+//! A simulator thread steps a [`SimWorld`] at the daemon clock's pace (one
+//! [`WorldOptions::dt_s`] step per `dt_s` on the clock: real time, or slower on a slowed clock), applies the newest goals it has received and publishes the
 //! robot's state, stamped on the daemon clock, after every step. The loop and the simulator
 //! exchange values through two bounded lock-free queues (preallocated; a full queue drops its
 //! oldest value), so neither waits for the other.
@@ -213,11 +213,7 @@ impl Simulator {
                 let state = self.measure(now, sim_s);
                 self.states.force_push(state);
             }
-            let deadline = start_ns + step * dt_ns;
-            let now = self.clock.now_ns();
-            if deadline > now {
-                std::thread::sleep(Duration::from_nanos(deadline - now));
-            }
+            self.clock.sleep_until(start_ns + step * dt_ns);
         }
     }
 

@@ -2,8 +2,8 @@
 //! robot and its driver so that `uprightd` with a hardware backend can be run and tested on a
 //! host (`upright virtual-robot`).
 //!
-//! A [`SimIo`] steps the physics at real-time pace (one [`VirtualRobotOptions::dt_s`] step per
-//! `dt_s` of wall time); every new state it measures is published on the bus, and every goal
+//! A [`SimIo`] steps the physics at its clock's pace (one [`VirtualRobotOptions::dt_s`] step per
+//! `dt_s` on [`VirtualRobotOptions::clock`]: real time unless slowed); every new state it measures is published on the bus, and every goal
 //! received on the bus is fed into [`SimIo::write`]. Torque is off from the start until the first goal with torque enable
 //! (the robot lies limp as dropped). With [`VirtualRobotOptions::silent_after_s`] the robot
 //! stops publishing at that time (the simulator keeps running), for the watchdog's tests.
@@ -61,6 +61,8 @@ pub struct VirtualRobotOptions {
     pub dt_s: f64,
     /// Stop publishing state this long after the start, s.
     pub silent_after_s: Option<f64>,
+    /// The clock the simulator paces itself on (real time, or slowed like the daemon's).
+    pub clock: Clock,
 }
 
 /// The robot's end of a bus.
@@ -134,7 +136,7 @@ pub fn run(
     }
     let mut side = open_bus(&options.bus)?;
     let stance = Engine::new(model, params).stance_joints();
-    let clock = Clock::start();
+    let clock = options.clock;
     let mut sim = SimIo::start(
         model,
         stance,

@@ -229,7 +229,9 @@ pub fn run(
                 .saturating_sub(clock.now_ns())
                 .clamp(50_000, 5_000_000);
             if let Some(s) = sockets.first() {
-                pending = s.read_frame_timeout(Duration::from_nanos(wait_ns)).ok();
+                pending = s
+                    .read_frame_timeout(Duration::from_nanos(clock.wall_ns(wait_ns)))
+                    .ok();
             }
         }
     }
