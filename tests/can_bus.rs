@@ -12,7 +12,8 @@
 //!   frames seen by `candump`, an unknown id and a wrong-length reply sent with `cansend`
 //!   counted (in `io_errors`, and by kind in the daemon's final counters); a commanded
 //!   stand-up with `uprightctl stand-up --wait` at the daemon's production rate and limits;
-//! - a virtual robot going silent latches the watchdog's stale faults.
+//! - a virtual robot going silent latches the watchdog's stale faults;
+//! - the backend's read and write allocate nothing on the loop thread (a counting allocator).
 //!
 //! The stand-up needs the simulator at real-time pace, which a software-emulated guest cannot
 //! keep (the physics runs about 8 times slower than real time there). With
@@ -25,6 +26,9 @@
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
 
 mod common;
+
+#[global_allocator]
+static GLOBAL: common::alloc_count::Counting = common::alloc_count::Counting;
 
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Stdio};
@@ -286,6 +290,110 @@ fn the_backend_round_trips_over_the_bus_and_enables_torque_only_after_every_answ
         last_exit > Some(first_enter),
         "no exit-motor-mode at shutdown"
     );
+}
+
+/// The backend's loop side (read: drain the socket and decode; write: clamp, encode and send a
+/// command per actuator) allocates nothing on the loop thread, at 500 Hz against the virtual
+/// robot (simulator, MIT actuators and IMU) on vcan0 in another thread.
+#[test]
+#[ignore = "needs a real vcan0: scripts/can-tests.sh runs it in a QEMU guest"]
+fn the_backend_reads_and_writes_without_allocating() {
+    use upright::daemon::rt::Ticker;
+    use upright::engine::Engine;
+    use upright::io::can::virtual_bus::{self, VirtualOptions};
+    use upright::io::sim::{SimIo, SimOptions};
+    use upright::sim::WorldOptions;
+    use upright::sim::scenario::Fall;
+
+    if !vcan_available("the_backend_reads_and_writes_without_allocating") {
+        return;
+    }
+    let _bus = lock();
+    let (model, motions) = common::load("wolfgang");
+    let robot = CanRobot::load(&model.dir).expect("wolfgang [can]");
+    let params = motions.params();
+    let stance = Engine::new(&model, params).stance_joints();
+    let stop = AtomicBool::new(false);
+    let clock = Clock::start();
+    let settings = CanSettings {
+        interfaces: vec![BUS.into()],
+        startup_timeout_s: 10.0,
+        stale_ms: 1000.0,
+    };
+    let (n, fresh, counters) = std::thread::scope(|s| {
+        let peer = s.spawn(|| {
+            let sim = SimIo::start(
+                &model,
+                stance,
+                params.stance.trunk_height_m,
+                SimOptions {
+                    fall: Some(Fall::Back),
+                    world: WorldOptions::default(),
+                    faults: Default::default(),
+                },
+                clock,
+            )
+            .expect("simulator");
+            let interfaces = [BUS.to_string()];
+            virtual_bus::run(
+                &robot,
+                sim,
+                &interfaces,
+                VirtualOptions::default(),
+                clock,
+                &stop,
+            )
+        });
+        let mut io = CanIo::start(&model, &robot, &settings, clock).expect("start");
+        let mut goals = JointGoals {
+            position_rad: stance,
+            velocity_rad_s: JointArray::splat(0.0),
+            stiffness: 0.0,
+        };
+        // Warm up outside the count: until joints and IMU have both arrived.
+        let end = Instant::now() + Duration::from_secs(30);
+        loop {
+            let state = *io.read(clock.now_ns());
+            if state.joints_t_ns > 0 && state.imu_t_ns > 0 {
+                break;
+            }
+            assert!(Instant::now() < end, "no state from the virtual robot");
+            io.write(&goals);
+            std::thread::sleep(Duration::from_millis(2));
+        }
+        let mut ticker = Ticker::new(2_000_000);
+        let mut last_imu_ns = 0;
+        let (fresh, n) = common::alloc_count::count(|| {
+            let mut fresh = 0u32;
+            for i in 0..1500u32 {
+                let wake = ticker.wait();
+                let state = *io.read(clock.since_start_ns(wake.woke_ns));
+                if state.imu_t_ns != last_imu_ns {
+                    fresh += 1;
+                    last_imu_ns = state.imu_t_ns;
+                }
+                // Torque on after 0.5 s, following the measured joints; one goal beyond its
+                // joint limit (clamped) and one NaN (the last good goal is sent) every tick.
+                goals.stiffness = if i >= 250 { 0.5 } else { 0.0 };
+                goals.position_rad = state.joints_rad;
+                goals.position_rad[Role::LKnee] = 100.0;
+                goals.position_rad[Role::HeadPan] = f64::NAN;
+                io.write(&goals);
+            }
+            fresh
+        });
+        let counters = io.counters();
+        io.shutdown();
+        stop.store(true, Ordering::Relaxed);
+        peer.join()
+            .expect("virtual robot")
+            .expect("virtual robot ran");
+        (n, fresh, counters)
+    });
+    println!("CAN backend, 1500 ticks: {n} allocations, {fresh} fresh IMU samples, {counters:?}");
+    assert_eq!(n, 0, "{n} allocations on the loop thread");
+    assert!(fresh > 100, "only {fresh} fresh IMU samples in 1500 ticks");
+    assert!(counters.nan >= 1500, "{counters:?}");
 }
 
 // ------------------------------------------------------------------------------ end to end

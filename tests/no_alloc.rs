@@ -4,44 +4,12 @@
 
 mod common;
 
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::cell::Cell;
-use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::atomic::Ordering;
 
+use common::alloc_count::{Counting, count};
 use nalgebra::{UnitQuaternion, Vector3};
 use upright::engine::{Command, Engine, State};
 use upright::motion::Motion;
-
-struct Counting;
-
-thread_local! {
-    /// Counting is per thread: the test harness's own threads may allocate meanwhile.
-    static COUNTING: Cell<bool> = const { Cell::new(false) };
-}
-static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
-
-// SAFETY: forwards to the system allocator; only counts.
-#[allow(unsafe_code)]
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        if COUNTING.with(Cell::get) {
-            ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
-        }
-        // SAFETY: same contract as the caller's.
-        unsafe { System.alloc(layout) }
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        // SAFETY: same contract as the caller's.
-        unsafe { System.dealloc(ptr, layout) }
-    }
-    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        if COUNTING.with(Cell::get) {
-            ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
-        }
-        // SAFETY: same contract as the caller's.
-        unsafe { System.realloc(ptr, layout, new_size) }
-    }
-}
 
 #[global_allocator]
 static GLOBAL: Counting = Counting;
@@ -64,26 +32,25 @@ fn tick_allocates_nothing() {
             // Warm up outside the count (first tick, nothing else is lazily allocated).
             engine.tick(&common::input(&model, 0, joints, trunk));
             let mut wobble = 0u64;
-            ALLOCATIONS.store(0, Ordering::Relaxed);
-            COUNTING.with(|c| c.set(true));
-            engine.command(command).unwrap();
-            let mut restarts = 0;
-            for i in 1..=TICKS {
-                // A slightly moving trunk keeps the stabilizer busy.
-                wobble = wobble.wrapping_mul(6364136223846793005).wrapping_add(1);
-                let tilt = ((wobble >> 40) as f64 / (1u64 << 24) as f64 - 0.5) * 0.1;
-                let imu = trunk * UnitQuaternion::from_axis_angle(&Vector3::y_axis(), tilt);
-                let out = *engine.tick(&common::input(&model, i * 2_000_000, joints, imu));
-                if !matches!(out.state, State::StandingUp | State::SittingDown) {
-                    // Motion over: start it again (planning happens inside the next tick).
-                    engine.command(Command::Hold).unwrap();
-                    engine.tick(&common::input(&model, i * 2_000_000 + 1, joints, imu));
-                    engine.command(command).unwrap();
-                    restarts += 1;
+            let (restarts, n) = count(|| {
+                engine.command(command).unwrap();
+                let mut restarts = 0;
+                for i in 1..=TICKS {
+                    // A slightly moving trunk keeps the stabilizer busy.
+                    wobble = wobble.wrapping_mul(6364136223846793005).wrapping_add(1);
+                    let tilt = ((wobble >> 40) as f64 / (1u64 << 24) as f64 - 0.5) * 0.1;
+                    let imu = trunk * UnitQuaternion::from_axis_angle(&Vector3::y_axis(), tilt);
+                    let out = *engine.tick(&common::input(&model, i * 2_000_000, joints, imu));
+                    if !matches!(out.state, State::StandingUp | State::SittingDown) {
+                        // Motion over: start it again (planning happens inside the next tick).
+                        engine.command(Command::Hold).unwrap();
+                        engine.tick(&common::input(&model, i * 2_000_000 + 1, joints, imu));
+                        engine.command(command).unwrap();
+                        restarts += 1;
+                    }
                 }
-            }
-            COUNTING.with(|c| c.set(false));
-            let n = ALLOCATIONS.load(Ordering::Relaxed);
+                restarts
+            });
             assert_eq!(n, 0, "{robot} {motion:?}: {n} allocations in {TICKS} ticks");
             assert!(restarts > 0, "{robot} {motion:?}: motion never completed");
         }
@@ -206,20 +173,18 @@ fn daemon_tick_allocates_nothing() {
         let status = c.status(t).unwrap();
         (replies, rows.len(), status)
     });
-    ALLOCATIONS.store(0, Ordering::Relaxed);
-    COUNTING.with(|c| c.set(true));
-    // 7 s: stand-up requests, a stale IMU fault at 5 s and its reaction and dump.
-    for _ in 0..3500 {
-        daemon.tick(&ticker.wait());
-    }
-    signals.store(1, Ordering::Relaxed);
-    let mut shutdown_ticks = 0;
-    while !daemon.supervisor().shutdown_done() && shutdown_ticks < 5000 {
-        daemon.tick(&ticker.wait());
-        shutdown_ticks += 1;
-    }
-    COUNTING.with(|c| c.set(false));
-    let n = ALLOCATIONS.load(Ordering::Relaxed);
+    let ((), n) = count(|| {
+        // 7 s: stand-up requests, a stale IMU fault at 5 s and its reaction and dump.
+        for _ in 0..3500 {
+            daemon.tick(&ticker.wait());
+        }
+        signals.store(1, Ordering::Relaxed);
+        let mut shutdown_ticks = 0;
+        while !daemon.supervisor().shutdown_done() && shutdown_ticks < 5000 {
+            daemon.tick(&ticker.wait());
+            shutdown_ticks += 1;
+        }
+    });
     let (replies, telemetry_rows, status) = client.join().unwrap();
     let s = daemon.supervisor();
     assert_eq!(n, 0, "{n} allocations on the loop thread");
@@ -305,23 +270,21 @@ fn shm_io_read_write_allocates_nothing() {
     let mut ticker = Ticker::new(2_000_000);
     let mut fresh = 0u32;
     let mut last_ns = first_ns;
-    ALLOCATIONS.store(0, Ordering::Relaxed);
-    COUNTING.with(|c| c.set(true));
-    for i in 0..2000u32 {
-        let wake = ticker.wait();
-        let state = io.read(clock.since_start_ns(wake.woke_ns));
-        if state.joints_t_ns != last_ns {
-            fresh += 1;
-            last_ns = state.joints_t_ns;
+    let ((), n) = count(|| {
+        for i in 0..2000u32 {
+            let wake = ticker.wait();
+            let state = io.read(clock.since_start_ns(wake.woke_ns));
+            if state.joints_t_ns != last_ns {
+                fresh += 1;
+                last_ns = state.joints_t_ns;
+            }
+            // Torque on after 1 s, following the measured joints with a small wobble.
+            goals.stiffness = if i >= 500 { 1.0 } else { 0.0 };
+            goals.position_rad = state.joints_rad;
+            goals.position_rad[upright::joints::Role::HeadPan] = 0.1 * f64::from(i % 10);
+            io.write(&goals);
         }
-        // Torque on after 1 s, following the measured joints with a small wobble.
-        goals.stiffness = if i >= 500 { 1.0 } else { 0.0 };
-        goals.position_rad = state.joints_rad;
-        goals.position_rad[upright::joints::Role::HeadPan] = 0.1 * f64::from(i % 10);
-        io.write(&goals);
-    }
-    COUNTING.with(|c| c.set(false));
-    let n = ALLOCATIONS.load(Ordering::Relaxed);
+    });
     let counters = io.counters();
     io.shutdown();
     stop.store(true, Ordering::Relaxed);

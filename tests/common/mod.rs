@@ -1,6 +1,7 @@
 //! Helpers shared by the integration tests.
 #![allow(dead_code, clippy::unwrap_used, clippy::expect_used, clippy::panic)]
 
+pub mod alloc_count;
 pub mod daemon;
 
 use nalgebra::{UnitQuaternion, Vector3};
