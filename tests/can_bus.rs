@@ -13,7 +13,8 @@
 //!   counted (in `io_errors`, and by kind in the daemon's final counters); a commanded
 //!   stand-up with `uprightctl stand-up --wait` at the daemon's production rate and limits;
 //! - a virtual robot going silent latches the watchdog's stale faults;
-//! - the backend's read and write allocate nothing on the loop thread (a counting allocator).
+//! - the backend's read and write allocate nothing on the loop thread (a counting allocator);
+//! - a robot split over vcan0 and vcan1: each bus carries only its own actuators.
 //!
 //! The stand-up needs the simulator at real-time pace, which a software-emulated guest cannot
 //! keep (the physics runs about 8 times slower than real time there). With
@@ -292,27 +293,66 @@ fn the_backend_round_trips_over_the_bus_and_enables_torque_only_after_every_answ
     );
 }
 
+/// The virtual robot (simulator lying on its back, MIT actuators, IMU) of `model`/`robot` on
+/// `interfaces`, run on this thread until `stop`.
+fn run_virtual_robot(
+    model: &RobotModel,
+    robot: &CanRobot,
+    interfaces: &[String],
+    clock: Clock,
+    stop: &AtomicBool,
+) -> can::virtual_bus::VirtualStats {
+    use upright::engine::Engine;
+    use upright::io::sim::{SimIo, SimOptions};
+    use upright::motion::MotionConfig;
+    use upright::sim::WorldOptions;
+    use upright::sim::scenario::Fall;
+
+    let motions = MotionConfig::load(&model.dir.join("motions.toml")).expect("motions");
+    let params = motions.params();
+    let sim = SimIo::start(
+        model,
+        Engine::new(model, params).stance_joints(),
+        params.stance.trunk_height_m,
+        SimOptions {
+            fall: Some(Fall::Back),
+            world: WorldOptions::default(),
+            faults: Default::default(),
+        },
+        clock,
+    )
+    .expect("simulator");
+    can::virtual_bus::run(robot, sim, interfaces, Default::default(), clock, stop)
+        .expect("virtual robot ran")
+}
+
+/// Reads `io` until joints and IMU have both arrived (panics after 30 s), writing `goals`.
+fn wait_for_state(io: &mut CanIo, goals: &JointGoals, clock: Clock) {
+    let end = Instant::now() + Duration::from_secs(30);
+    loop {
+        let state = *io.read(clock.now_ns());
+        if state.joints_t_ns > 0 && state.imu_t_ns > 0 {
+            return;
+        }
+        assert!(Instant::now() < end, "no state from the virtual robot");
+        io.write(goals);
+        std::thread::sleep(Duration::from_millis(2));
+    }
+}
+
 /// The backend's loop side (read: drain the socket and decode; write: clamp, encode and send a
 /// command per actuator) allocates nothing on the loop thread, at 500 Hz against the virtual
-/// robot (simulator, MIT actuators and IMU) on vcan0 in another thread.
+/// robot on vcan0 in another thread.
 #[test]
 #[ignore = "needs a real vcan0: scripts/can-tests.sh runs it in a QEMU guest"]
 fn the_backend_reads_and_writes_without_allocating() {
     use upright::daemon::rt::Ticker;
-    use upright::engine::Engine;
-    use upright::io::can::virtual_bus::{self, VirtualOptions};
-    use upright::io::sim::{SimIo, SimOptions};
-    use upright::sim::WorldOptions;
-    use upright::sim::scenario::Fall;
 
     if !vcan_available("the_backend_reads_and_writes_without_allocating") {
         return;
     }
     let _bus = lock();
-    let (model, motions) = common::load("wolfgang");
-    let robot = CanRobot::load(&model.dir).expect("wolfgang [can]");
-    let params = motions.params();
-    let stance = Engine::new(&model, params).stance_joints();
+    let (model, robot) = wolfgang();
     let stop = AtomicBool::new(false);
     let clock = Clock::start();
     let settings = CanSettings {
@@ -321,46 +361,16 @@ fn the_backend_reads_and_writes_without_allocating() {
         stale_ms: 1000.0,
     };
     let (n, fresh, counters) = std::thread::scope(|s| {
-        let peer = s.spawn(|| {
-            let sim = SimIo::start(
-                &model,
-                stance,
-                params.stance.trunk_height_m,
-                SimOptions {
-                    fall: Some(Fall::Back),
-                    world: WorldOptions::default(),
-                    faults: Default::default(),
-                },
-                clock,
-            )
-            .expect("simulator");
-            let interfaces = [BUS.to_string()];
-            virtual_bus::run(
-                &robot,
-                sim,
-                &interfaces,
-                VirtualOptions::default(),
-                clock,
-                &stop,
-            )
-        });
+        let peer =
+            s.spawn(|| run_virtual_robot(&model, &robot, &settings.interfaces, clock, &stop));
         let mut io = CanIo::start(&model, &robot, &settings, clock).expect("start");
         let mut goals = JointGoals {
-            position_rad: stance,
+            position_rad: JointArray::splat(0.0),
             velocity_rad_s: JointArray::splat(0.0),
             stiffness: 0.0,
         };
-        // Warm up outside the count: until joints and IMU have both arrived.
-        let end = Instant::now() + Duration::from_secs(30);
-        loop {
-            let state = *io.read(clock.now_ns());
-            if state.joints_t_ns > 0 && state.imu_t_ns > 0 {
-                break;
-            }
-            assert!(Instant::now() < end, "no state from the virtual robot");
-            io.write(&goals);
-            std::thread::sleep(Duration::from_millis(2));
-        }
+        // Warm up outside the count.
+        wait_for_state(&mut io, &goals, clock);
         let mut ticker = Ticker::new(2_000_000);
         let mut last_imu_ns = 0;
         let (fresh, n) = common::alloc_count::count(|| {
@@ -385,15 +395,125 @@ fn the_backend_reads_and_writes_without_allocating() {
         let counters = io.counters();
         io.shutdown();
         stop.store(true, Ordering::Relaxed);
-        peer.join()
-            .expect("virtual robot")
-            .expect("virtual robot ran");
+        peer.join().expect("virtual robot");
         (n, fresh, counters)
     });
     println!("CAN backend, 1500 ticks: {n} allocations, {fresh} fresh IMU samples, {counters:?}");
     assert_eq!(n, 0, "{n} allocations on the loop thread");
     assert!(fresh > 100, "only {fresh} fresh IMU samples in 1500 ticks");
     assert!(counters.nan >= 1500, "{counters:?}");
+}
+
+/// A robot on two interfaces (legs and IMU on vcan0, arms and head on vcan1, as a
+/// `bus = 1` per joint in robot.toml puts them): every actuator answers on its own bus, and each
+/// bus carries only its own actuators' commands.
+#[test]
+#[ignore = "needs a real vcan0: scripts/can-tests.sh runs it in a QEMU guest"]
+fn two_interfaces_each_carry_their_own_actuators() {
+    const BUS1: &str = "vcan1";
+    if !vcan_available("two_interfaces_each_carry_their_own_actuators") {
+        return;
+    }
+    let _bus = lock();
+    // Wolfgang with its upper body moved to bus 1.
+    let src = RobotModel::bundled("wolfgang").expect("wolfgang").dir;
+    let dir = std::env::temp_dir().join(format!("upright-two-buses-{}", unique("robot")));
+    std::fs::create_dir_all(&dir).expect("robot dir");
+    for f in ["robot.urdf", "motions.toml"] {
+        std::fs::copy(src.join(f), dir.join(f)).expect("copy");
+    }
+    let upper = ["shoulder", "elbow", "head"];
+    let toml: String = std::fs::read_to_string(src.join("robot.toml"))
+        .expect("robot.toml")
+        .lines()
+        .map(|l| {
+            if upper.iter().any(|u| l.contains(u)) && l.contains("{ id = ") {
+                format!("{}\n", l.replacen("{ id = ", "{ bus = 1, id = ", 1))
+            } else {
+                format!("{l}\n")
+            }
+        })
+        .collect();
+    std::fs::write(dir.join("robot.toml"), toml).expect("robot.toml");
+    let model = RobotModel::load(&dir).expect("two-bus wolfgang");
+    let robot = CanRobot::load(&dir).expect("two-bus [can]");
+    assert_eq!(robot.bus_count(), 2);
+    let on_bus1 = |r: Role| robot.joints[r].bus == 1;
+    assert_eq!(Role::ALL.iter().filter(|r| on_bus1(**r)).count(), 8);
+
+    let stop = AtomicBool::new(false);
+    let clock = Clock::start();
+    let settings = CanSettings {
+        interfaces: vec![BUS.into(), BUS1.into()],
+        startup_timeout_s: 10.0,
+        stale_ms: 1000.0,
+    };
+    // Listeners on both buses, opened before the daemon side starts.
+    let listeners = [
+        can::open_socket(BUS).expect("listen vcan0"),
+        can::open_socket(BUS1).expect("listen vcan1"),
+    ];
+    let (commands, counters) = std::thread::scope(|s| {
+        let peer =
+            s.spawn(|| run_virtual_robot(&model, &robot, &settings.interfaces, clock, &stop));
+        // Start-up succeeds only once every actuator has answered (on its own bus).
+        let mut io = CanIo::start(&model, &robot, &settings, clock).expect("start on two buses");
+        let goals = JointGoals {
+            position_rad: JointArray::splat(0.0),
+            velocity_rad_s: JointArray::splat(0.0),
+            stiffness: 0.0,
+        };
+        wait_for_state(&mut io, &goals, clock);
+        // Drop what the listeners saw during start-up, then watch 200 writes (draining the
+        // listeners as they go: a socket's receive buffer holds only a few hundred frames).
+        for l in &listeners {
+            while l.read_frame().is_ok() {}
+        }
+        // Command frames (8 bytes to an actuator id) per bus and id.
+        let mut commands = [[0u32; 256]; 2];
+        for _ in 0..200 {
+            io.write(&goals);
+            io.read(clock.now_ns());
+            std::thread::sleep(Duration::from_millis(2));
+            for (bus, l) in listeners.iter().enumerate() {
+                while let Ok(f) = l.read_frame() {
+                    if let RxFrame::Data { id, data } = can::rx_frame(&f)
+                        && data.len() == codec::COMMAND_LEN
+                        && id < 256
+                        && id != robot.host_id
+                    {
+                        commands[bus][id as usize] += 1;
+                    }
+                }
+            }
+        }
+        let counters = io.counters();
+        io.shutdown();
+        stop.store(true, Ordering::Relaxed);
+        peer.join().expect("virtual robot");
+        (commands, counters)
+    });
+    let _ = std::fs::remove_dir_all(&dir);
+    for r in Role::ALL {
+        let j = robot.joints[r];
+        let (own, other) = (j.bus, 1 - j.bus);
+        let id = usize::from(j.id);
+        assert!(
+            commands[own][id] >= 150,
+            "{r:?}: {} commands on bus {own}",
+            commands[own][id]
+        );
+        assert_eq!(
+            commands[other][id], 0,
+            "{r:?}: commands on the other bus {other}"
+        );
+    }
+    assert_eq!(
+        counters.unknown_id + counters.wrong_length,
+        0,
+        "{counters:?}"
+    );
+    println!("two buses: {counters:?}");
 }
 
 // ------------------------------------------------------------------------------ end to end

@@ -11,6 +11,13 @@ def test_quick_experiment_writes_table_and_plots(tmp_path):
     res = json.loads((out / "results.json").read_text())
     assert [(r["sampler"], r["objectives"]) for r in res["rows"]] == [("motpe", "STH"), ("tpe", "STH")]
     assert "mean TTS" in (out / "table.md").read_text()
+    # From scratch: no study starts from the tuned motions.toml values (that would make TTS 1).
+    import optuna
+    from upright_optimize.study import make_storage
+    storage = make_storage(str(out / "studies.journal"))
+    for s in optuna.get_all_study_summaries(storage):
+        assert not optuna.load_study(study_name=s.study_name, storage=storage).trials[0].system_attrs.get(
+            "fixed_params"), s.study_name
     assert (out / "history-wolfgang-front-motpe-STH.png").stat().st_size > 1000
     # Rerunning resumes the finished studies instead of adding trials.
     assert experiment.main(["--quick", "--out", str(out), "--workers", "2", "--speed-guard", "reject"]) == 0

@@ -94,7 +94,9 @@ def run(argv: list[str] | None = None) -> dict:
                                      trials=trials, workers=workers, repetitions=reps, terrain_cm=terrain,
                                      seed_base=1_000_000 * r, sampler_seed=r, speed_guard=a.speed_guard,
                                      max_self_collision_ticks=None if a.max_self_collision_ticks < 0 else a.max_self_collision_ticks,
-                                     log=lambda s: None)
+                                     # From scratch, as in the paper: enqueueing the tuned
+                                     # motions.toml values as trial 0 would make TTS 1.
+                                     enqueue_current=False, log=lambda s: None)
                         study = create_study(cfg, storage, name, searched)
                         done = len([t for t in study.trials if t.state.is_finished()])
                         cfg.trials = max(0, trials - done)
