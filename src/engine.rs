@@ -463,12 +463,23 @@ impl Engine {
         self.out.goals_rad = goals;
         self.out.ik = ik;
         if t >= duration && self.out.state != State::Standing {
-            self.out.state = if self.out.state == State::SittingDown {
-                State::Holding
-            } else {
-                State::Standing
-            };
+            match self.out.motion {
+                Some(Motion::SideLeft | Motion::SideRight) => self.after_roll(input),
+                _ if self.out.state == State::SittingDown => self.out.state = State::Holding,
+                _ => self.out.state = State::Standing,
+            }
         }
+    }
+
+    /// A side motion is only the roll: the stand-up goes on with the motion for the way the
+    /// robot lies now (front, or back when it lies on its back or still on a side), planned
+    /// from the measured joints at the same time scale.
+    fn after_roll(&mut self, input: &Input) {
+        let next = match self.out.lying {
+            Some(Direction::Front) => Direction::Front,
+            _ => Direction::Back,
+        };
+        self.apply(Command::StandUp(next), input);
     }
 
     /// Joint goals for `targets` with the right sole at `r_sole` (base frame); among equivalent

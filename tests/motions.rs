@@ -33,9 +33,15 @@ fn every_motion_gives_finite_in_limit_goals() {
             let mut worst_leg = 0.0_f64;
             let mut worst_arm = 0.0_f64;
             let mut worst_phase = "";
+            // A side roll goes on with the back motion here (the trunk still reads a side).
+            let side = matches!(motion, Motion::SideLeft | Motion::SideRight);
+            let mut rolled = false;
             loop {
                 let out = *engine.tick(&common::input(&model, t, joints, trunk));
-                assert_eq!(out.motion, Some(motion));
+                if out.motion != Some(motion) {
+                    assert!(side && out.motion == Some(Motion::Back), "{out:?}");
+                    rolled = true;
+                }
                 assert_eq!(out.stiffness, Stiffness::Full);
                 for r in Role::ALL {
                     let g = out.goals_rad[r];
@@ -56,6 +62,7 @@ fn every_motion_gives_finite_in_limit_goals() {
                 t += TICK_NS;
                 assert!(t < 30_000_000_000, "{robot} {motion:?} never ends");
             }
+            assert_eq!(rolled, side, "{robot} {motion:?}");
             let duration = engine.plan().unwrap().duration_s();
             println!(
                 "{robot:9} {:9} {duration:5.2} s  worst IK error: legs {:.2} mm (in {worst_phase}), arms {:.1} mm",
@@ -74,5 +81,39 @@ fn every_motion_gives_finite_in_limit_goals() {
                 );
             }
         }
+    }
+}
+
+/// A side motion is the roll only; the stand-up goes on with the motion for the way the IMU
+/// says the robot lies once the roll has ended (front or back), from the same tick on.
+#[test]
+fn a_side_roll_continues_with_the_motion_for_how_the_robot_lies_after_it() {
+    let (model, motions) = common::load("wolfgang");
+    for (lies, expected) in [(Motion::Front, Motion::Front), (Motion::Back, Motion::Back)] {
+        let mut engine = Engine::new(&model, motions.params());
+        let joints = engine.stance_joints();
+        let trunk = common::lying_orientation(lies);
+        engine.tick(&common::input(&model, 0, joints, trunk));
+        engine
+            .command(Command::StandUp(upright::engine::Direction::Left))
+            .unwrap();
+        let mut t = TICK_NS;
+        let first = *engine.tick(&common::input(&model, t, joints, trunk));
+        assert_eq!(first.motion, Some(Motion::SideLeft));
+        let roll_s = engine.plan().unwrap().duration_s();
+        let mut switched_at_s = None;
+        while t < 30_000_000_000 {
+            t += TICK_NS;
+            let out = *engine.tick(&common::input(&model, t, joints, trunk));
+            assert_eq!(out.state, State::StandingUp, "{out:?}");
+            if out.motion != Some(Motion::SideLeft) {
+                assert_eq!(out.motion, Some(expected), "lying {lies:?}");
+                assert!(out.motion_time_s < 0.01, "the next motion starts at its beginning");
+                switched_at_s = Some((t - TICK_NS) as f64 * 1e-9);
+                break;
+            }
+        }
+        let at = switched_at_s.expect("the roll never ended");
+        assert!((at - roll_s).abs() < 0.01, "switched at {at} s, roll lasts {roll_s} s");
     }
 }

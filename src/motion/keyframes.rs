@@ -221,8 +221,9 @@ pub fn back(b: &mut PlanBuilder, p: &MotionParams) -> Result<(), SplineError> {
     )
 }
 
-/// Side phases R0–R2: roll from a side onto the back. `lying_on_left` selects which arm is on
-/// top (the right one when lying on the left side).
+/// Side phases R0–R2: roll off a side (meant to tip onto the back; the engine then runs the
+/// front or back motion for the way the robot really lies). `lying_on_left` selects which arm
+/// is on top (the right one when lying on the left side).
 pub fn side(b: &mut PlanBuilder, p: &MotionParams, lying_on_left: bool) -> Result<(), SplineError> {
     let (k, s) = (&p.side, &p.stance);
     let (l, d, ll, h) = (

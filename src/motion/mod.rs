@@ -85,7 +85,8 @@ impl Motion {
         match self {
             Motion::Front => &["front", "rise"],
             Motion::Back => &["back", "rise"],
-            Motion::SideLeft | Motion::SideRight => &["side", "back", "rise"],
+            // The roll, then whichever of the front and back motions the robot lies for.
+            Motion::SideLeft | Motion::SideRight => &["side", "front", "back", "rise"],
             Motion::Rise => &["rise"],
             Motion::Descend => &["descend"],
             Motion::Walkready => &["walkready"],
@@ -104,10 +105,10 @@ impl Motion {
                 keyframes::back(&mut b, p)?;
                 keyframes::rise(&mut b, p)?;
             }
+            // Only the roll: the engine continues with the front or back motion, chosen from
+            // the IMU once the roll has ended (the way a robot rolls is not certain).
             Motion::SideLeft | Motion::SideRight => {
                 keyframes::side(&mut b, p, self == Motion::SideLeft)?;
-                keyframes::back(&mut b, p)?;
-                keyframes::rise(&mut b, p)?;
             }
             Motion::Rise => keyframes::rise(&mut b, p)?,
             Motion::Descend => keyframes::descend(&mut b, p)?,

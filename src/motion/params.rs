@@ -164,7 +164,7 @@ param_set! {
     Side = "side" {
         time_tuck_s = "time_tuck_s": Seconds [MIN_PHASE_S, 5.0] "R0: pull the legs in and bring the arms close",
         time_roll_s = "time_roll_s": Seconds [MIN_PHASE_S, 5.0] "R1: swing the upper arm and leg over towards the back",
-        wait_roll_s = "wait_roll_s": Seconds [MIN_PHASE_S, 5.0] "R2: settle on the back before the back motion",
+        wait_roll_s = "wait_roll_s": Seconds [MIN_PHASE_S, 5.0] "R2: settle after the roll, before the front or back motion",
         roll_leg_length_m = "roll_leg_length_m": Metres [0.02, 1.0] "base-to-sole distance while tucked",
         roll_hip_angle_rad = "roll_hip_angle_deg": Degrees [-90.0, 90.0] "legs swung sideways towards the back during the roll",
         roll_arm_reach_m = "roll_arm_reach_m": Metres [0.0, 1.0] "how far the upper arm reaches back over the body",

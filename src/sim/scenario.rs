@@ -487,11 +487,12 @@ impl Measure {
         {
             return Some(Reason::IkUnreachable);
         }
-        let after_motion = t_s > plan_end_s + 0.5 && out.state == State::Standing;
+        // Times after the end of the current plan (a side roll is followed by a second plan).
+        let after_motion = out.motion_time_s > plan_end_s + 0.5 && out.state == State::Standing;
         if after_motion && self.max_head_m < 0.5 * self.stance_height_m {
             return Some(Reason::HeadTooLow);
         }
-        if t_s > plan_end_s + 2.0
+        if out.motion_time_s > plan_end_s + 2.0
             && out.state == State::Standing
             && self.still_since.is_none()
             && lying
