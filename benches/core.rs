@@ -1,9 +1,15 @@
 //! Criterion benchmarks of the hot paths: pose-spline evaluation, leg and arm IK of the bundled
 //! robots, one full engine tick with the stabilizer on, and the `k` crate's Jacobian IK on the
 //! same leg targets for comparison (its accuracy is printed before it is timed).
+//!
+//! The engine tick is timed twice: on a fresh copy of each snapshot in a batch (`tick_*`: the
+//! 64 KB engine, most of it the motion plan's splines, is cold in the cache, so the spline
+//! lookups miss), and on one resident engine that the snapshot was copied into just before the
+//! tick (`tick_*_warm`: cache-resident, as in a loop that ticks the same engine every period).
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic, missing_docs)]
 
 use std::hint::black_box;
+use std::time::{Duration, Instant};
 
 use criterion::{BatchSize, Criterion, criterion_group, criterion_main};
 use k::InverseKinematicsSolver;
@@ -384,6 +390,21 @@ fn bench_engine(c: &mut Criterion) {
                 |(e, inp)| e.tick(black_box(inp)).goals_rad,
                 BatchSize::SmallInput,
             )
+        });
+        let mut resident = snapshots[0].clone();
+        group.bench_function(format!("{name}_warm"), |b| {
+            b.iter_custom(|iters| {
+                let mut total = Duration::ZERO;
+                for _ in 0..iters {
+                    i = (i + 1) % snapshots.len();
+                    resident.clone_from(&snapshots[i]);
+                    let (e, inp) = &mut resident;
+                    let start = Instant::now();
+                    black_box(e.tick(black_box(inp)).goals_rad);
+                    total += start.elapsed();
+                }
+                total
+            })
         });
     }
     group.finish();

@@ -108,12 +108,18 @@ fn a_side_roll_continues_with_the_motion_for_how_the_robot_lies_after_it() {
             assert_eq!(out.state, State::StandingUp, "{out:?}");
             if out.motion != Some(Motion::SideLeft) {
                 assert_eq!(out.motion, Some(expected), "lying {lies:?}");
-                assert!(out.motion_time_s < 0.01, "the next motion starts at its beginning");
+                assert!(
+                    out.motion_time_s < 0.01,
+                    "the next motion starts at its beginning"
+                );
                 switched_at_s = Some((t - TICK_NS) as f64 * 1e-9);
                 break;
             }
         }
         let at = switched_at_s.expect("the roll never ended");
-        assert!((at - roll_s).abs() < 0.01, "switched at {at} s, roll lasts {roll_s} s");
+        assert!(
+            (at - roll_s).abs() < 0.01,
+            "switched at {at} s, roll lasts {roll_s} s"
+        );
     }
 }

@@ -11,7 +11,7 @@
 
 use nalgebra::{Isometry3, Point3, Vector3};
 
-use super::chain::Chain;
+use super::chain::{Chain, ChainState};
 use super::leg::wrap_near;
 use super::refine::{Objective, refine};
 use super::subproblems::{line_meeting, rotation_for_distance, two_axis_rotation};
@@ -90,7 +90,7 @@ impl ArmIk {
         // stand-alone solve of a goal within reach the other candidates and a fixed grid over the
         // joint ranges (they rescue the rare seed that stalls at a singularity; bounded: 32).
         let attempt = |seed: [f64; 3], steps: usize| {
-            let (q, _) = refine(
+            let refined = refine(
                 &self.chain,
                 seed,
                 REFINE_TOLERANCE,
@@ -100,7 +100,7 @@ impl ArmIk {
                     goal,
                 },
             );
-            let mut sol = IkSolution::evaluate(q, &self.chain.forward(&q), target);
+            let mut sol = IkSolution::evaluate(refined.q, &refined.state.tip, target);
             sol.reachable = sol.position_error_m <= REACH_TOLERANCE;
             sol
         };
@@ -254,13 +254,13 @@ struct HandGoal<'a> {
 }
 
 impl Objective<3, 3> for HandGoal<'_> {
-    fn residual(&self, q: &[f64; 3]) -> [f64; 3] {
-        let d = self.goal - self.chain.forward(q).translation.vector;
-        [d.x, d.y, d.z]
+    fn residual(&self, q: &[f64; 3]) -> ([f64; 3], ChainState<3>) {
+        let st = self.chain.state(q);
+        let d = self.goal - st.tip.translation.vector;
+        ([d.x, d.y, d.z], st)
     }
 
-    fn jacobian(&self, q: &[f64; 3]) -> [[f64; 3]; 3] {
-        let st = self.chain.state(q);
+    fn jacobian(&self, st: &ChainState<3>) -> [[f64; 3]; 3] {
         let p = st.tip.translation.vector;
         let mut jac = [[0.0; 3]; 3];
         for (c, (axis, point)) in st.axes.iter().zip(&st.points).enumerate() {

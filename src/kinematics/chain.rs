@@ -5,6 +5,10 @@
 //! (origins, rpy and fixed joints are folded in at load time), so the solvers need no per-robot
 //! constants. Units: m, rad.
 //!
+//! Forward kinematics is one pass of quaternion products, and [`Chain::state`] adds each joint's
+//! current axis and point (for Jacobians) in the same pass. [`rotation_error`] is the rotation
+//! vector computed from the half-angle sine, accurate to rounding for small errors.
+//!
 //! RT contract: fixed-size, `Copy`, allocation-free, never panics.
 
 use nalgebra::{Isometry3, Translation3, Unit, UnitQuaternion, Vector3};
@@ -28,6 +32,20 @@ impl Screw {
         let rotation = UnitQuaternion::from_axis_angle(&Unit::new_unchecked(self.axis), angle_rad);
         let translation = self.point - rotation * self.point;
         Isometry3::from_parts(Translation3::from(translation), rotation)
+    }
+
+    /// The product `T · motion(angle_rad)` for `T = (rotation, ·)` whose image of this joint's
+    /// point is `point` (the joint's moved point fixes the translation, which saves a product).
+    fn compose(
+        &self,
+        rotation: &UnitQuaternion<f64>,
+        point: &Vector3<f64>,
+        angle_rad: f64,
+    ) -> (UnitQuaternion<f64>, Vector3<f64>) {
+        let rotation =
+            rotation * UnitQuaternion::from_axis_angle(&Unit::new_unchecked(self.axis), angle_rad);
+        let translation = point - rotation * self.point;
+        (rotation, translation)
     }
 
     /// `angle_rad` limited to this joint's range (never panics; a NaN angle becomes the
@@ -72,16 +90,20 @@ pub struct ChainState<const N: usize> {
 impl<const N: usize> Chain<N> {
     /// Tip frame in the base frame for joint angles `q_rad`.
     pub fn forward(&self, q_rad: &[f64; N]) -> Isometry3<f64> {
-        let mut t = Isometry3::identity();
+        let mut rotation = UnitQuaternion::identity();
+        let mut translation = Vector3::zeros();
         for (screw, &q) in self.screws.iter().zip(q_rad) {
-            t *= screw.motion(q);
+            let point = rotation * screw.point + translation;
+            (rotation, translation) = screw.compose(&rotation, &point, q);
         }
-        t * self.home
+        tip(&rotation, &translation, &self.home)
     }
 
-    /// Tip frame plus every joint's current axis, for the Jacobian.
+    /// Tip frame plus every joint's current axis and a point on it, for the Jacobian: one pass,
+    /// costing one quaternion–vector product per joint more than [`Chain::forward`].
     pub fn state(&self, q_rad: &[f64; N]) -> ChainState<N> {
-        let mut t = Isometry3::identity();
+        let mut rotation = UnitQuaternion::identity();
+        let mut translation = Vector3::zeros();
         let mut axes = [Vector3::zeros(); N];
         let mut points = [Vector3::zeros(); N];
         for (((screw, &q), axis), point) in self
@@ -91,14 +113,12 @@ impl<const N: usize> Chain<N> {
             .zip(&mut axes)
             .zip(&mut points)
         {
-            *axis = t.rotation * screw.axis;
-            *point = t
-                .transform_point(&nalgebra::Point3::from(screw.point))
-                .coords;
-            t *= screw.motion(q);
+            *axis = rotation * screw.axis;
+            *point = rotation * screw.point + translation;
+            (rotation, translation) = screw.compose(&rotation, point, q);
         }
         ChainState {
-            tip: t * self.home,
+            tip: tip(&rotation, &translation, &self.home),
             axes,
             points,
         }
@@ -123,9 +143,41 @@ impl<const N: usize> Chain<N> {
     }
 }
 
+/// The tip frame `(rotation, translation) · home`.
+fn tip(
+    rotation: &UnitQuaternion<f64>,
+    translation: &Vector3<f64>,
+    home: &Isometry3<f64>,
+) -> Isometry3<f64> {
+    Isometry3::from_parts(
+        Translation3::from(rotation * home.translation.vector + translation),
+        rotation * home.rotation,
+    )
+}
+
+/// Below this sine of half the angle, [`rotation_error`] uses a series instead of `atan2`.
+const SMALL_HALF_SINE: f64 = 1e-3;
+
 /// Orientation error between two rotations as a rotation vector (axis · angle), base frame.
+/// Accurate to rounding for small angles too (from the half-angle sine, not the cosine, whose
+/// `acos` resolves angles only to about 3e-8 rad).
 pub fn rotation_error(target: &UnitQuaternion<f64>, current: &UnitQuaternion<f64>) -> Vector3<f64> {
-    (target * current.inverse()).scaled_axis()
+    let d = (target * current.inverse()).into_inner();
+    // The shorter way round: w ≥ 0.
+    let (w, v) = if d.w < 0.0 {
+        (-d.w, -d.imag())
+    } else {
+        (d.w, d.imag())
+    };
+    let s = v.norm();
+    // angle / sin(angle / 2) = 2 atan2(s, w) / s; for small s by atan(x)/x = 1 − x²/3 + x⁴/5 − …
+    let scale = if s < SMALL_HALF_SINE {
+        let x2 = (s / w) * (s / w);
+        2.0 / w * (1.0 - x2 / 3.0 + x2 * x2 / 5.0)
+    } else {
+        2.0 * s.atan2(w) / s
+    };
+    v * scale
 }
 
 #[cfg(test)]
@@ -147,5 +199,27 @@ mod tests {
         assert!((tip.translation.vector - Vector3::new(1.0, 1.0, 0.0)).norm() < 1e-12);
         let st = chain.state(&[0.3]);
         assert!((st.points[0] - Vector3::new(1.0, 0.0, 0.0)).norm() < 1e-12);
+        assert!(
+            (st.tip.translation.vector - chain.forward(&[0.3]).translation.vector).norm() < 1e-15
+        );
+    }
+
+    #[test]
+    fn rotation_error_is_the_rotation_vector_at_every_scale() {
+        let axis = Unit::new_normalize(Vector3::new(0.3, -0.5, 0.8));
+        let base = UnitQuaternion::from_euler_angles(0.4, -1.1, 2.0);
+        for angle in [0.0, 1e-12, 3e-9, 1e-6, 5e-4, 2e-3, 0.1, 1.5, 3.1] {
+            let target = UnitQuaternion::from_axis_angle(&axis, angle) * base;
+            let e = rotation_error(&target, &base);
+            let expected = axis.into_inner() * angle;
+            assert!(
+                (e - expected).norm() <= 1e-15 + 1e-12 * angle,
+                "{angle}: {e:?} vs {expected:?}"
+            );
+        }
+        // The shorter way round.
+        let target = UnitQuaternion::from_axis_angle(&axis, 3.5) * base;
+        let e = rotation_error(&target, &base);
+        assert!((e + axis.into_inner() * (core::f64::consts::TAU - 3.5)).norm() < 1e-12);
     }
 }

@@ -3,22 +3,41 @@
 //! Leg layout (checked when the model loads, see [`LegIk::new`]): hip yaw, hip roll, hip pitch,
 //! knee, ankle pitch, ankle roll; hip roll and pitch axes meet in the hip centre H, ankle pitch
 //! and roll axes meet in the ankle centre A, hip pitch, knee and ankle pitch are parallel. The hip
-//! yaw axis may miss H (Wolfgang's is 23 mm behind it): the yaw angle is then found by a short
-//! fixed-point iteration. Target: the sole frame's pose in the base frame (m, rad).
+//! yaw axis may miss H (Wolfgang's is 23 mm behind it): the yaw angle is then found from a scalar
+//! equation (the pitch plane, a few secant steps), then settled by secant steps on the closed
+//! form's own fixed point where needed. Target: the sole frame's pose in the base frame (m, rad).
 //!
-//! RT contract: allocation-free, bounded work (at most [`YAW_ITERATIONS`] closed-form passes plus
-//! [`NEWTON_STEPS`] damped Newton steps), never panics, always returns joint
-//! angles within limits; unreachable targets get the closest solution found and `reachable = false`.
+//! Cost (Wolfgang, stand-alone): one closed-form pass over all branches plus one Newton step
+//! (its ankle axes miss each other by 0.6 µm, so the seed is 1e-7 off); in a running motion one
+//! Newton step from the previous goals. Every residual evaluation also yields the chain state
+//! the next Jacobian is built from (one forward pass per Newton step).
+//!
+//! RT contract: allocation-free, bounded work (at most [`YAW_ITERATIONS`] closed-form passes and
+//! [`PLANAR_YAW_STEPS`] scalar steps per seed, plus [`NEWTON_STEPS`] damped Newton steps), never
+//! panics, always returns joint angles within limits; unreachable targets get the closest
+//! solution found and `reachable = false`.
 
 use nalgebra::{Isometry3, Point3, Unit, UnitQuaternion, Vector3};
 
-use super::chain::{Chain, rotation_error};
+use super::chain::{Chain, ChainState, rotation_error};
 use super::refine::{Objective, refine};
 use super::subproblems::{line_meeting, rotation_for_distance, rotation_onto, two_axis_rotation};
 use super::{IkSolution, REACH_TOLERANCE, REFINE_TOLERANCE, TRACKING_STEPS};
 
-/// Closed-form passes used to settle an offset hip-yaw axis.
-pub const YAW_ITERATIONS: usize = 3;
+/// Most closed-form passes used to settle an offset hip-yaw axis (the first tries every branch,
+/// the others only the branch it chose).
+pub const YAW_ITERATIONS: usize = 6;
+/// Hip-yaw change below which the fixed point counts as settled, rad (the Newton polish that
+/// follows removes what remains in one step).
+const YAW_SETTLED_RAD: f64 = 1e-7;
+/// Most secant steps on the pitch-plane condition for an offset hip yaw.
+pub const PLANAR_YAW_STEPS: usize = 10;
+/// Secant step of the pitch-plane yaw below which it counts as settled, rad.
+const PLANAR_YAW_SETTLED_RAD: f64 = 1e-10;
+/// Largest distance of the pitch-plane yaw from its starting point, rad (beyond: a wrong root).
+const MAX_PLANAR_YAW_SHIFT_RAD: f64 = 1.5;
+/// Largest secant step accepted beyond the fixed-point step, rad (else the latter is taken).
+const MAX_SECANT_JUMP_RAD: f64 = 0.1;
 /// Most Newton steps after the closed-form seed.
 pub const NEWTON_STEPS: usize = 8;
 /// Largest accepted distance between axes that must intersect, m.
@@ -81,6 +100,13 @@ pub struct LegIk {
     /// Range of hip-centre-to-ankle-centre distances the knee allows, widened by the hip-yaw
     /// offset, m: targets outside it are certainly out of reach.
     reach_m: (f64, f64),
+    /// Pitch-axis invariants at q = 0 for the offset-yaw equation: pitch axis · hip roll axis,
+    /// pitch axis · ankle roll axis, and pitch axis · (A − H) in m (rotations about the parallel
+    /// pitch axes keep them).
+    pitch_invariants: [f64; 3],
+    /// Hip roll axis, hip centre (from a point on the yaw axis) and pitch axis at q = 0, each
+    /// split for rotation about the yaw axis a (Rodrigues): `[a (a·v), v − a (a·v), a × v]`.
+    yawed: [[Vector3<f64>; 3]; 3],
 }
 
 impl LegIk {
@@ -111,12 +137,30 @@ impl LegIk {
         let yaw_offset = (to_hip - s[0].axis * s[0].axis.dot(&to_hip)).norm();
         let yaw_passes = if yaw_offset < 1e-9 { 1 } else { YAW_ITERATIONS };
         let reach_m = knee_reach(&s[3], &hip_center, &ankle_center, yaw_offset);
+        let n0 = s[2].axis;
+        let pitch_invariants = [
+            n0.dot(&s[1].axis),
+            n0.dot(&s[5].axis),
+            n0.dot(&(ankle_center - hip_center)),
+        ];
+        let a = s[0].axis;
+        let split = |v: Vector3<f64>| {
+            let along = a * a.dot(&v);
+            [along, v - along, a.cross(&v)]
+        };
+        let yawed = [
+            split(s[1].axis),
+            split(hip_center - s[0].point),
+            split(s[2].axis),
+        ];
         Ok(LegIk {
             chain,
             hip_center,
             ankle_center,
             yaw_passes,
             reach_m,
+            pitch_invariants,
+            yawed,
         })
     }
 
@@ -170,14 +214,14 @@ impl LegIk {
         let mut best: Option<IkSolution<6>> = None;
         // Near previous goals (a running motion) the answer is one or two Newton steps away.
         if !exhaustive {
-            let (q, r) = refine(
+            let refined = refine(
                 &self.chain,
                 *reference,
                 REFINE_TOLERANCE,
                 TRACKING_STEPS,
                 &goal,
             );
-            let sol = from_residual(q, &r);
+            let sol = from_residual(refined.q, &refined.residual);
             if sol.reachable {
                 return sol;
             }
@@ -203,8 +247,8 @@ impl LegIk {
             } else {
                 2 * TRACKING_STEPS
             };
-            let (q, r) = refine(&self.chain, seed, REFINE_TOLERANCE, steps, &goal);
-            let sol = from_residual(q, &r);
+            let refined = refine(&self.chain, seed, REFINE_TOLERANCE, steps, &goal);
+            let sol = from_residual(refined.q, &refined.residual);
             if sol.reachable {
                 return sol;
             }
@@ -219,6 +263,11 @@ impl LegIk {
     }
 
     /// Closed-form solution for the ideal geometry, iterating on an offset hip-yaw axis.
+    ///
+    /// An offset yaw starts from the pitch-plane yaw ([`LegIk::planar_yaw`]), which usually
+    /// settles the fixed point `yaw = implied_yaw(yaw)` in the first pass. That pass picks the
+    /// branch (knee, ankle and hip solution); any later pass stays on it and takes a secant step
+    /// on the fixed point (superlinear, where plain fixed-point passes gain about one digit each).
     fn closed_form(
         &self,
         target: &Isometry3<f64>,
@@ -229,26 +278,95 @@ impl LegIk {
         // g = e1·…·e6 with g = target · home⁻¹ (product-of-exponentials form).
         let g = target * self.chain.home.inverse();
         let ankle_target = g.transform_point(&Point3::from(self.ankle_center)).coords;
-        let mut yaw = initial_yaw;
-        let mut best = [0.0; 6];
-        for _ in 0..self.yaw_passes {
+        let pass = |yaw: f64, branch: Option<Branch>| {
             let hip = s[0]
                 .motion(yaw)
                 .transform_point(&Point3::from(self.hip_center))
                 .coords;
-            let q = self.solve_given_yaw(&g, yaw, &hip, &ankle_target, reference);
-            let settled = (q[0] - yaw).abs() < 1e-12;
-            best = q;
-            yaw = q[0];
-            if settled {
+            self.solve_given_yaw(&g, yaw, &hip, &ankle_target, reference, branch)
+        };
+        let start = if self.yaw_passes > 1 {
+            self.planar_yaw(&g, &ankle_target, initial_yaw)
+        } else {
+            initial_yaw
+        };
+        let (mut best, branch) = pass(start, None);
+        // Secant on f(yaw) = implied_yaw(yaw) − yaw, from the first fixed-point step.
+        let (mut yaw_prev, mut f_prev) = (start, best[0] - start);
+        let mut yaw = best[0];
+        for _ in 1..self.yaw_passes {
+            if f_prev.abs() < YAW_SETTLED_RAD {
                 break;
             }
+            let (q, _) = pass(yaw, Some(branch));
+            let f = q[0] - yaw;
+            best = q;
+            let secant = yaw - f * (yaw - yaw_prev) / (f - f_prev);
+            // A wild or undefined secant step falls back to the fixed-point step.
+            let next = if (secant - q[0]).abs() <= MAX_SECANT_JUMP_RAD {
+                secant
+            } else {
+                q[0]
+            };
+            (yaw_prev, f_prev, yaw) = (yaw, f, next);
         }
         best
     }
 
+    /// The hip yaw from the pitch-plane condition, by secant steps from `initial_yaw` (a step
+    /// costs one `sin_cos` and a few dozen flops, a closed-form pass about twenty transcendental
+    /// calls). The pitch axis n keeps its q = 0 angles to the hip roll axis (moved by the yaw
+    /// only) and to the ankle roll axis (fixed by the target), which gives n for a yaw; and
+    /// n · (A − H) keeps its q = 0 value, with H moved by the yaw only: one scalar equation.
+    /// Exact for exactly parallel pitch axes; otherwise the closed-form passes that follow
+    /// settle the rest. Returns `initial_yaw` when the steps fail or leave the plausible range.
+    fn planar_yaw(&self, g: &Isometry3<f64>, ankle_target: &Vector3<f64>, initial_yaw: f64) -> f64 {
+        let s = &self.chain.screws;
+        let [k2, k6, c] = self.pitch_invariants;
+        let ankle_roll = g.rotation * s[5].axis;
+        let f = |yaw: f64| {
+            let (sin, cos) = yaw.sin_cos();
+            let [hip_roll, hip_offset, pitch] = self
+                .yawed
+                .map(|[along, across, normal]| along + across * cos + normal * sin);
+            let hip = hip_offset + s[0].point;
+            // n = α u + β w + γ (u × w) with n·u = k2, n·w = k6, |n| = 1; the sign of γ that
+            // keeps n on the side of the yawed pitch axis (hip roll within ±90°).
+            let (u, w) = (hip_roll, ankle_roll);
+            let uw = u.dot(&w);
+            let cross = u.cross(&w);
+            let den = 1.0 - uw * uw;
+            let alpha = (k2 - uw * k6) / den;
+            let beta = (k6 - uw * k2) / den;
+            let gamma = ((1.0 - alpha * alpha - beta * beta - 2.0 * alpha * beta * uw).max(0.0)
+                / den)
+                .sqrt();
+            let base = u * alpha + w * beta;
+            let side = pitch.dot(&cross);
+            let n = base + cross * gamma.copysign(side);
+            n.dot(&(ankle_target - hip)) - c
+        };
+        let (mut y0, mut y1) = (initial_yaw, initial_yaw + 1e-3);
+        let (mut f0, mut f1) = (f(y0), f(y1));
+        for _ in 0..PLANAR_YAW_STEPS {
+            let y2 = y1 - f1 * (y1 - y0) / (f1 - f0);
+            if !y2.is_finite() || (y2 - initial_yaw).abs() > MAX_PLANAR_YAW_SHIFT_RAD {
+                return initial_yaw;
+            }
+            // Superlinear: the step just taken bounds the error of the previous iterate, so
+            // the new one is far closer still.
+            if (y2 - y1).abs() < PLANAR_YAW_SETTLED_RAD {
+                return y2;
+            }
+            (y0, f0, y1) = (y1, f1, y2);
+            f1 = f(y1);
+        }
+        y1
+    }
+
     /// Knee, ankle, then hip from the current hip-yaw estimate; the returned yaw is the one the
-    /// hip orientation implies (equal to `yaw` once settled).
+    /// hip orientation implies (equal to `yaw` once settled). Without a `branch` every branch is
+    /// tried and the best one is returned with the joint angles; with one, only that branch.
     fn solve_given_yaw(
         &self,
         g: &Isometry3<f64>,
@@ -256,7 +374,8 @@ impl LegIk {
         hip: &Vector3<f64>,
         ankle_target: &Vector3<f64>,
         reference: &[f64; 6],
-    ) -> [f64; 6] {
+        branch: Option<Branch>,
+    ) -> ([f64; 6], Branch) {
         let s = &self.chain.screws;
         let (h, a) = (self.hip_center, self.ankle_center);
         // Knee: |e4·A − H| = |A_target − e1·H|.
@@ -278,10 +397,13 @@ impl LegIk {
                     .sum::<f64>()
                 + (q[0] - yaw).abs()
         };
-        let mut best = [0.0; 6];
+        let mut best = ([0.0; 6], branch.unwrap_or_default());
         let mut best_cost = f64::INFINITY;
         let knees = [knee.plus_rad, knee.minus_rad].map(|k| wrap_near(k, reference[3]));
-        for knee_angle in within_limits(knees, |k| s[3].violation(*k)) {
+        let pick = |which: Option<usize>| which.map_or([true; 2], |i| [i == 0, i == 1]);
+        for (ki, knee_angle) in
+            candidates(knees, pick(branch.map(|b| b.knee)), |k| s[3].violation(*k))
+        {
             // Ankle: e5·e6·(g⁻¹·e1·H) = e4⁻¹·H, both axes through A.
             let y = s[3]
                 .motion(-knee_angle)
@@ -292,8 +414,9 @@ impl LegIk {
             let ankles = ankle
                 .solutions
                 .map(|(p, r)| (wrap_near(p, reference[4]), wrap_near(r, reference[5])));
-            for (ap, ar) in within_limits(ankles, |(p, r)| s[4].violation(*p) + s[5].violation(*r))
-            {
+            for (ai, (ap, ar)) in candidates(ankles, pick(branch.map(|b| b.ankle)), |(p, r)| {
+                s[4].violation(*p) + s[5].violation(*r)
+            }) {
                 // Hip: R1·R2·R3 = R(g · (e4·e5·e6)⁻¹); R3 fixes its own axis.
                 let hip_rot = g.rotation * (rot(3, knee_angle) * rot(4, ap) * rot(5, ar)).inverse();
                 let hip_sol =
@@ -301,9 +424,9 @@ impl LegIk {
                 let hips = hip_sol
                     .solutions
                     .map(|(y, r)| (wrap_near(y, yaw), wrap_near(r, reference[1])));
-                for (hy, hr) in
-                    within_limits(hips, |(y, r)| s[0].violation(*y) + s[1].violation(*r))
-                {
+                for (hi, (hy, hr)) in candidates(hips, pick(branch.map(|b| b.hip)), |(y, r)| {
+                    s[0].violation(*y) + s[1].violation(*r)
+                }) {
                     let rest = (rot(0, hy) * rot(1, hr)).inverse() * hip_rot;
                     let hp = wrap_near(
                         rotation_onto(&s[2].axis, &probe, &(rest * probe)),
@@ -311,15 +434,32 @@ impl LegIk {
                     );
                     let q = [hy, hr, hp, knee_angle, ap, ar];
                     let c = cost(&q);
-                    if c < best_cost {
+                    // A fixed branch is taken whatever its cost (NaN included).
+                    if c < best_cost || branch.is_some() {
                         best_cost = c;
-                        best = q;
+                        best = (
+                            q,
+                            Branch {
+                                knee: ki,
+                                ankle: ai,
+                                hip: hi,
+                            },
+                        );
                     }
                 }
             }
         }
         best
     }
+}
+
+/// Which closed-form solution a leg seed took at each of its three two-way choices (index into
+/// the knee's, the ankle's and the hip's solution pair).
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+struct Branch {
+    knee: usize,
+    ankle: usize,
+    hip: usize,
 }
 
 /// The smallest and largest hip-to-ankle distance over the knee's range, widened by `slack`.
@@ -351,17 +491,23 @@ fn knee_reach(
     (lo - slack - 1e-6, hi + slack + 1e-6)
 }
 
-/// The candidates within limits, or both if neither (or both) are: prunes the branch search.
-fn within_limits<T: Copy>(
+/// The indexed candidates to try: those `wanted`, and of those within limits only, unless
+/// neither (or both) are: prunes the branch search. A single wanted candidate is always kept.
+fn candidates<T: Copy>(
     candidates: [T; 2],
+    wanted: [bool; 2],
     violation: impl Fn(&T) -> f64,
-) -> impl Iterator<Item = T> {
+) -> impl Iterator<Item = (usize, T)> {
     let [a, b] = candidates;
-    let (va, vb) = (violation(&a), violation(&b));
-    let keep_a = va == 0.0 || vb > 0.0;
-    let keep_b = vb == 0.0 || va > 0.0;
+    let (keep_a, keep_b) = if wanted == [true; 2] {
+        let (va, vb) = (violation(&a), violation(&b));
+        (va == 0.0 || vb > 0.0, vb == 0.0 || va > 0.0)
+    } else {
+        (wanted[0], wanted[1])
+    };
     [a, b]
         .into_iter()
+        .enumerate()
         .zip([keep_a, keep_b])
         .filter(|(_, k)| *k)
         .map(|(c, _)| c)
@@ -380,15 +526,14 @@ struct SoleGoal<'a> {
 }
 
 impl Objective<6, 6> for SoleGoal<'_> {
-    fn residual(&self, q: &[f64; 6]) -> [f64; 6] {
-        let tip = self.chain.forward(q);
-        let dp = self.target.translation.vector - tip.translation.vector;
-        let dr = rotation_error(&self.target.rotation, &tip.rotation);
-        [dp.x, dp.y, dp.z, dr.x, dr.y, dr.z]
+    fn residual(&self, q: &[f64; 6]) -> ([f64; 6], ChainState<6>) {
+        let st = self.chain.state(q);
+        let dp = self.target.translation.vector - st.tip.translation.vector;
+        let dr = rotation_error(&self.target.rotation, &st.tip.rotation);
+        ([dp.x, dp.y, dp.z, dr.x, dr.y, dr.z], st)
     }
 
-    fn jacobian(&self, q: &[f64; 6]) -> [[f64; 6]; 6] {
-        let st = self.chain.state(q);
+    fn jacobian(&self, st: &ChainState<6>) -> [[f64; 6]; 6] {
         let p = st.tip.translation.vector;
         let mut jac = [[0.0; 6]; 6];
         for (c, (axis, point)) in st.axes.iter().zip(&st.points).enumerate() {

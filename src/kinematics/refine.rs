@@ -5,10 +5,12 @@
 //! centimetres. A few damped least-squares steps on the exact chain remove the rest. Iterations
 //! are bounded (the caller's step limit × the damping ladder), every step stays within joint limits,
 //! and a step is only taken if it lowers the residual, so the result is never worse than the seed.
+//! The residual is checked before the first step (an exact seed costs one forward pass), and each
+//! residual evaluation returns the chain state its Jacobian is built from (no second pass).
 //!
 //! RT contract: fixed-size arrays only, allocation-free, never panics, deterministic.
 
-use super::chain::Chain;
+use super::chain::{Chain, ChainState};
 
 /// A step must shrink the squared residual below this fraction for the iteration to go on.
 const STALL_RATIO: f64 = 0.99;
@@ -16,13 +18,24 @@ const STALL_RATIO: f64 = 0.99;
 const DAMPING_LADDER: [f64; 4] = [1e-9, 1e-4, 1e-2, 1e-1];
 
 /// What the refinement drives to zero: a residual `target − current` of `M` scalars and its
-/// Jacobian `∂current/∂q` (M × N), computed separately because the residual alone (forward
-/// kinematics) is much cheaper and often all a converged step needs.
+/// Jacobian `∂current/∂q` (M × N). The residual comes with the chain's state (one forward pass),
+/// from which the Jacobian is assembled without another pass.
 pub trait Objective<const N: usize, const M: usize> {
-    /// `target − current` at `q`.
-    fn residual(&self, q: &[f64; N]) -> [f64; M];
-    /// `∂current/∂q` at `q`.
-    fn jacobian(&self, q: &[f64; N]) -> [[f64; N]; M];
+    /// `target − current` at `q`, and the chain state at `q`.
+    fn residual(&self, q: &[f64; N]) -> ([f64; M], ChainState<N>);
+    /// `∂current/∂q` at the state returned with a residual.
+    fn jacobian(&self, state: &ChainState<N>) -> [[f64; N]; M];
+}
+
+/// The outcome of [`refine`].
+#[derive(Debug, Clone, Copy)]
+pub struct Refined<const N: usize, const M: usize> {
+    /// Refined joint angles, within limits.
+    pub q: [f64; N],
+    /// Residual at `q`.
+    pub residual: [f64; M],
+    /// Chain state at `q` (its tip frame saves the caller a forward pass).
+    pub state: ChainState<N>,
 }
 
 fn norm_sq<const M: usize>(r: &[f64; M]) -> f64 {
@@ -33,19 +46,29 @@ fn norm_sq<const M: usize>(r: &[f64; M]) -> f64 {
 /// Returns `None` if `A` is singular to working precision.
 fn solve_linear<const N: usize>(mut a: [[f64; N]; N], mut b: [f64; N]) -> Option<[f64; N]> {
     for col in 0..N {
-        let pivot = (col..N).max_by(|&i, &k| a[i][col].abs().total_cmp(&a[k][col].abs()))?;
-        if a[pivot][col].abs() < 1e-300 {
+        // The last row of largest magnitude (NaN never wins, and an all-NaN column is singular).
+        let mut pivot = col;
+        let mut largest = a[col][col].abs();
+        for (row, a_row) in a.iter().enumerate().skip(col + 1) {
+            if a_row[col].abs() >= largest {
+                (pivot, largest) = (row, a_row[col].abs());
+            }
+        }
+        if largest.is_nan() || largest < 1e-300 {
             return None;
         }
         a.swap(col, pivot);
         b.swap(col, pivot);
-        for row in col + 1..N {
-            let f = a[row][col] / a[col][col];
-            let pivot_row = a[col];
-            for (x, p) in a[row].iter_mut().zip(pivot_row).skip(col) {
+        let (upper, lower) = a.split_at_mut(col + 1);
+        let pivot_row = &upper[col];
+        let b_pivot = b[col];
+        for (a_row, b_row) in lower.iter_mut().zip(b.iter_mut().skip(col + 1)) {
+            let f = a_row[col] / pivot_row[col];
+            // Entries left of the diagonal are never read again.
+            for (x, p) in a_row.iter_mut().zip(pivot_row).skip(col + 1) {
                 *x -= f * p;
             }
-            b[row] -= f * b[col];
+            *b_row -= f * b_pivot;
         }
     }
     let mut x = [0.0; N];
@@ -99,24 +122,24 @@ fn damped_step<const N: usize, const M: usize>(
     solve_linear(a, b)
 }
 
-/// Refines `q` so that the residual of `linearize` approaches zero, within `chain`'s limits.
-/// Stops when the residual norm falls below `tolerance`, after `max_iterations` steps, or when no
-/// damped step improves it.
+/// Refines `q` so that the residual of `objective` approaches zero, within `chain`'s limits.
+/// Stops when the residual norm falls below `tolerance` (checked first: an exact seed costs one
+/// forward pass), after `max_iterations` steps, or when no damped step improves it.
 pub fn refine<const N: usize, const M: usize>(
     chain: &Chain<N>,
     seed: [f64; N],
     tolerance: f64,
     max_iterations: usize,
     objective: &impl Objective<N, M>,
-) -> ([f64; N], [f64; M]) {
+) -> Refined<N, M> {
     let mut q = chain.clamp(&seed);
-    let mut r = objective.residual(&q);
+    let (mut r, mut state) = objective.residual(&q);
     let mut cost = norm_sq(&r);
     for _ in 0..max_iterations {
         if cost.is_nan() || cost < tolerance * tolerance {
             break;
         }
-        let j = objective.jacobian(&q);
+        let j = objective.jacobian(&state);
         let mut improved = false;
         // A plain Newton step first (square systems), then the damping ladder.
         let steps = core::iter::once(newton_step(&j, &r))
@@ -130,13 +153,13 @@ pub fn refine<const N: usize, const M: usize>(
                 *c += d;
             }
             let candidate = chain.clamp(&candidate);
-            let r2 = objective.residual(&candidate);
+            let (r2, state2) = objective.residual(&candidate);
             let c2 = norm_sq(&r2);
             if c2 < cost {
                 // Less than 1 % progress: an unreachable target's closest point (or a stall)
                 // is as good as it gets; stop rather than creep.
                 improved = c2 < STALL_RATIO * cost;
-                (q, r, cost) = (candidate, r2, c2);
+                (q, r, state, cost) = (candidate, r2, state2, c2);
                 break;
             }
         }
@@ -144,7 +167,11 @@ pub fn refine<const N: usize, const M: usize>(
             break;
         }
     }
-    (q, r)
+    Refined {
+        q,
+        residual: r,
+        state,
+    }
 }
 
 #[cfg(test)]

@@ -1,6 +1,6 @@
 //! The virtual robot's CAN side (`upright virtual-robot --io can --bus vcan0`): a simulated
-//! robot ([`SimIo`]) behind MIT-protocol actuators and a CAN IMU, for testing the daemon's
-//! [`super::CanIo`] over a real (virtual) bus.
+//! robot ([`SimIo`](crate::io::sim::SimIo)) behind MIT-protocol actuators and a CAN IMU, for
+//! testing the daemon's [`super::CanIo`] over a real (virtual) bus.
 //!
 //! Each actuator answers every frame sent to its id with a reply built from the simulated
 //! joint (as a real MIT actuator does), obeys commands only in motor mode (no torque before
