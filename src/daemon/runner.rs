@@ -40,7 +40,8 @@ pub struct Daemon<Io: RobotIo> {
     recorder: FlightRecorder,
     dump_on_fault: bool,
     clock: Clock,
-    period_ns: u64,
+    /// Loop period in wall time (the clock period times the slowdown), ns.
+    wall_period_ns: u64,
     rate_hz: f64,
     status_every: u64,
     ticks: u64,
@@ -97,7 +98,7 @@ impl<Io: RobotIo> Daemon<Io> {
         notifier: Option<Notifier>,
         signals: Arc<AtomicU32>,
     ) -> Daemon<Io> {
-        let period_ns = (1e9 / settings.rate_hz).round() as u64;
+        let wall_period_ns = clock.wall_ns((1e9 / settings.rate_hz).round() as u64);
         let status_every = (settings.rate_hz / settings.status_rate_hz)
             .round()
             .max(1.0) as u64;
@@ -105,7 +106,7 @@ impl<Io: RobotIo> Daemon<Io> {
             .as_ref()
             .and_then(Notifier::watchdog_interval)
             .map_or(u64::MAX, |d| {
-                ((d.as_nanos() as u64 / 4) / clock.wall_ns(period_ns).max(1)).max(1)
+                ((d.as_nanos() as u64 / 4) / wall_period_ns.max(1)).max(1)
             });
         Daemon {
             supervisor,
@@ -114,7 +115,7 @@ impl<Io: RobotIo> Daemon<Io> {
             recorder,
             dump_on_fault: settings.dump_on_fault,
             clock,
-            period_ns,
+            wall_period_ns,
             rate_hz: settings.rate_hz,
             status_every,
             ticks: 0,
@@ -143,7 +144,7 @@ impl<Io: RobotIo> Daemon<Io> {
         if let Some(n) = &self.notifier {
             let _ = n.ready();
         }
-        let mut ticker = Ticker::new(self.clock.wall_ns(self.period_ns));
+        let mut ticker = Ticker::new(self.wall_period_ns);
         loop {
             let wake = ticker.wait();
             self.tick(&wake);

@@ -2,8 +2,9 @@
 //! checkout runs it without a robot.
 //!
 //! A simulator thread steps a [`SimWorld`] at the daemon clock's pace (one
-//! [`WorldOptions::dt_s`] step per `dt_s` on the clock: real time, or slower on a slowed clock), applies the newest goals it has received and publishes the
-//! robot's state, stamped on the daemon clock, after every step. The loop and the simulator
+//! [`WorldOptions::dt_s`] step per `dt_s` on the clock: real time, or slower on a slowed
+//! clock), applies the newest goals it has received and publishes the robot's state, stamped
+//! on the daemon clock, after every step. The loop and the simulator
 //! exchange values through two bounded lock-free queues (preallocated; a full queue drops its
 //! oldest value), so neither waits for the other.
 //!

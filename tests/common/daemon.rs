@@ -146,16 +146,10 @@ impl Daemon {
 
     /// Waits for the daemon to exit; returns its exit code.
     pub fn wait_exit(&mut self, timeout_s: f64) -> Option<i32> {
-        let end = Instant::now() + Duration::from_secs_f64(timeout_s);
         let child = self.child.as_mut().expect("running");
-        while Instant::now() < end {
-            if let Some(status) = child.try_wait().expect("try_wait") {
-                self.child = None;
-                return status.code();
-            }
-            std::thread::sleep(Duration::from_millis(20));
-        }
-        None
+        let code = wait_child(child, timeout_s)?;
+        self.child = None;
+        code
     }
 }
 
@@ -167,6 +161,19 @@ impl Drop for Daemon {
         }
         let _ = std::fs::remove_dir_all(&self.dir);
     }
+}
+
+/// Waits up to `timeout_s` for `child` to exit: `Some(exit code)` once it has (the code is
+/// `None` for a signal), `None` on timeout.
+fn wait_child(child: &mut Child, timeout_s: f64) -> Option<Option<i32>> {
+    let end = Instant::now() + Duration::from_secs_f64(timeout_s);
+    while Instant::now() < end {
+        if let Ok(Some(status)) = child.try_wait() {
+            return Some(status.code());
+        }
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    None
 }
 
 /// The status's state name.
@@ -240,15 +247,9 @@ impl VirtualRobot {
         let child = self.child.as_mut()?;
         let pid = child.id().to_string();
         let _ = Command::new("kill").args(["-TERM", &pid]).status();
-        let end = Instant::now() + Duration::from_secs_f64(timeout_s);
-        while Instant::now() < end {
-            if let Ok(Some(status)) = child.try_wait() {
-                self.child = None;
-                return status.code();
-            }
-            std::thread::sleep(Duration::from_millis(20));
-        }
-        None
+        let code = wait_child(child, timeout_s)?;
+        self.child = None;
+        code
     }
 }
 

@@ -126,37 +126,40 @@ impl ShmSettings {
     }
 }
 
-type StateService = iceoryx2::service::port_factory::publish_subscribe::PortFactory<
-    ipc::Service,
-    RobotStateMsg,
-    (),
->;
-type GoalsService = iceoryx2::service::port_factory::publish_subscribe::PortFactory<
-    ipc::Service,
-    JointGoalsMsg,
-    (),
->;
+type BusService<T> =
+    iceoryx2::service::port_factory::publish_subscribe::PortFactory<ipc::Service, T, ()>;
 
-/// Opens (or creates) `<prefix>robot/state` with the settings both sides use.
-fn state_service(node: &Node<ipc::Service>, prefix: &str) -> Result<StateService, IpcError> {
-    node.service_builder(&service(prefix, STATE_SERVICE)?)
-        .publish_subscribe::<RobotStateMsg>()
+/// Opens (or creates) the bus topic `<prefix><name>` carrying `T`, with the settings both
+/// sides use (`what` names it in errors).
+fn bus_service<T: core::fmt::Debug + iceoryx2::prelude::ZeroCopySend>(
+    node: &Node<ipc::Service>,
+    prefix: &str,
+    name: &str,
+    what: &'static str,
+) -> Result<BusService<T>, IpcError> {
+    node.service_builder(&service(prefix, name)?)
+        .publish_subscribe::<T>()
         .max_publishers(1)
         .history_size(0)
         .subscriber_max_buffer_size(BUS_BUFFER)
         .open_or_create()
-        .map_err(|e| IpcError::iceoryx("robot-state service", e))
+        .map_err(|e| IpcError::iceoryx(what, e))
 }
 
-/// Opens (or creates) `<prefix>robot/goals` with the settings both sides use.
-fn goals_service(node: &Node<ipc::Service>, prefix: &str) -> Result<GoalsService, IpcError> {
-    node.service_builder(&service(prefix, GOALS_SERVICE)?)
-        .publish_subscribe::<JointGoalsMsg>()
-        .max_publishers(1)
-        .history_size(0)
-        .subscriber_max_buffer_size(BUS_BUFFER)
-        .open_or_create()
-        .map_err(|e| IpcError::iceoryx("joint-goal service", e))
+/// `<prefix>robot/state`.
+fn state_service(
+    node: &Node<ipc::Service>,
+    prefix: &str,
+) -> Result<BusService<RobotStateMsg>, IpcError> {
+    bus_service(node, prefix, STATE_SERVICE, "robot-state service")
+}
+
+/// `<prefix>robot/goals`.
+fn goals_service(
+    node: &Node<ipc::Service>,
+    prefix: &str,
+) -> Result<BusService<JointGoalsMsg>, IpcError> {
+    bus_service(node, prefix, GOALS_SERVICE, "joint-goal service")
 }
 
 /// What the shm backend has seen so far.
