@@ -758,10 +758,11 @@ fn uprightd_drives_the_virtual_robot_over_can_and_counts_foreign_frames() {
     rig.daemon("[behaviour]\nauto_stand_up = false\n");
     let s = rig.wait_for("lying front", 60.0, |s| s["lying"] == "front");
     assert_eq!(s["io"], "can", "{s}");
-    // candump sees our 8-byte command frames to the configured ids.
+    // candump sees our 8-byte command frames to the configured ids. It captures a number of
+    // frames, not a time window: in the emulated guest its own start can take seconds.
     let dump = rig.dir.join("candump.log");
     let out = Command::new("timeout")
-        .args(["3", "candump", "-L", BUS])
+        .args(["60", "candump", "-L", "-n", "3000", BUS])
         .stdin(Stdio::null())
         .output()
         .expect("candump (can-utils) installed");
