@@ -809,9 +809,9 @@ fn uprightd_stands_the_virtual_robot_up_over_can() {
     let slowdown = slowdown_from_env();
     let wall = |clock_s: f64| clock_s * f64::from(slowdown);
     let mut rig = Rig::slowed("can-e2e", slowdown);
-    rig.virtual_robot(&["--fall", "front", "--rate-hz", "500"]);
+    rig.virtual_robot(&["--fall", "back", "--rate-hz", "500"]);
     rig.daemon("[behaviour]\nauto_stand_up = false\n");
-    rig.wait_for("lying front", wall(30.0), |s| s["lying"] == "front");
+    rig.wait_for("lying back", wall(30.0), |s| s["lying"] == "back");
     let t0 = Instant::now();
     let timeout = wall(20.0).to_string();
     let out = rig.ctl(&["stand-up", "--wait", "--timeout", &timeout]);
