@@ -91,19 +91,28 @@ enum Seen {
     ReplySent(Role),
 }
 
-/// Fake MIT actuators on vcan0: answer every frame to the ids of `answering` roles with their
-/// fixed position `q_rad` (joint frame), record everything, until `stop`.
+/// Fake MIT actuators on `sock` (opened by the caller before the backend starts, so that no
+/// frame is sent before it listens): answer every frame to the ids of `answering` roles with their
+/// fixed position `q_rad` (joint frame), record everything, until `stop` and the socket's
+/// queue is empty.
 fn fake_actuators(
+    sock: CanSocket,
     robot: &CanRobot,
     answering: &[Role],
     q_rad: f64,
     stop: &AtomicBool,
 ) -> Vec<Seen> {
-    let sock = can::open_socket(BUS).expect("fake actuator socket");
     let mut seen = Vec::new();
     let mut n = EncodeCounters::default();
-    while !stop.load(Ordering::Relaxed) {
+    loop {
+        // Read before looking at `stop`, and stop only on an empty queue: vcan delivers a
+        // frame into this socket's queue as it is written, so every frame sent before `stop`
+        // is seen, however far behind this thread runs (it lagged in the emulated guest).
+        let stopping = stop.load(Ordering::Relaxed);
         let Ok(f) = sock.read_frame() else {
+            if stopping {
+                break;
+            }
             std::thread::sleep(Duration::from_micros(200));
             continue;
         };
@@ -166,10 +175,9 @@ fn a_silent_actuator_is_a_startup_error_naming_it_and_torque_stays_off() {
         stale_ms: 50.0,
     };
     let (result, seen) = std::thread::scope(|s| {
-        let fake = s.spawn(|| fake_actuators(&robot, &answering, 0.1, &stop));
-        std::thread::sleep(Duration::from_millis(50));
+        let sock = can::open_socket(BUS).expect("fake actuator socket");
+        let fake = s.spawn(|| fake_actuators(sock, &robot, &answering, 0.1, &stop));
         let r = CanIo::start(&model, &robot, &settings, Clock::start());
-        std::thread::sleep(Duration::from_millis(50));
         stop.store(true, Ordering::Relaxed);
         (r, fake.join().expect("fake"))
     });
@@ -200,8 +208,8 @@ fn the_backend_round_trips_over_the_bus_and_enables_torque_only_after_every_answ
     };
     let clock = Clock::start();
     let (state, counters, seen) = std::thread::scope(|s| {
-        let fake = s.spawn(|| fake_actuators(&robot, &Role::ALL, 0.2, &stop));
-        std::thread::sleep(Duration::from_millis(50));
+        let sock = can::open_socket(BUS).expect("fake actuator socket");
+        let fake = s.spawn(|| fake_actuators(sock, &robot, &Role::ALL, 0.2, &stop));
         let mut io = CanIo::start(&model, &robot, &settings, clock).expect("start");
         let mut goals = JointGoals {
             position_rad: JointArray::splat(0.2),
@@ -218,7 +226,6 @@ fn the_backend_round_trips_over_the_bus_and_enables_torque_only_after_every_answ
         }
         let counters = io.counters();
         io.shutdown();
-        std::thread::sleep(Duration::from_millis(50));
         stop.store(true, Ordering::Relaxed);
         (state.expect("state"), counters, fake.join().expect("fake"))
     });
