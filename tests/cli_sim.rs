@@ -171,3 +171,52 @@ fn sim_refuses_unknown_robot_fall_and_terrain_clearly() {
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert!(stderr.contains("--terrain-cm = 9"), "{stderr}");
 }
+
+/// `upright trajectory`'s last stderr line: the fastest goal and its multiple of the servo's
+/// no-load speed.
+fn fastest_goal(robot: &std::path::Path) -> (f64, String) {
+    let out = upright()
+        .args(["trajectory", "--motion", "descend", "--robot"])
+        .arg(robot)
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr).into_owned();
+    assert!(out.status.success(), "{stderr}");
+    let line = stderr
+        .lines()
+        .find(|l| l.starts_with("fastest goal: "))
+        .unwrap_or_else(|| panic!("no fastest-goal line in {stderr}"))
+        .to_owned();
+    let ratio = line
+        .split(" x its servo")
+        .next()
+        .and_then(|s| s.rsplit(' ').next())
+        .and_then(|s| s.parse::<f64>().ok())
+        .unwrap_or_else(|| panic!("no ratio in {line}"));
+    (ratio, line)
+}
+
+#[test]
+fn trajectory_reports_goals_faster_than_the_servos() {
+    let bundled = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("robots/wolfgang");
+    let (ratio, line) = fastest_goal(&bundled);
+    assert!(ratio > 0.1 && ratio < 1.0, "{line}");
+    assert!(!line.contains("cannot follow"), "{line}");
+    // The same sit-down in a tenth of the time: the knees would need 4.5 x their servos' speed.
+    let fast = scratch("fast-descend");
+    std::fs::create_dir_all(&fast).unwrap();
+    for f in ["robot.urdf", "robot.toml", "motions.toml"] {
+        std::fs::copy(bundled.join(f), fast.join(f)).unwrap();
+    }
+    let motions = std::fs::read_to_string(fast.join("motions.toml")).unwrap();
+    let edited = motions.replace(
+        "descend_time_s = { value = 1.0,",
+        "descend_time_s = { value = 0.1,",
+    );
+    assert_ne!(motions, edited, "descend_time_s not found");
+    std::fs::write(fast.join("motions.toml"), edited).unwrap();
+    let (fast_ratio, line) = fastest_goal(&fast);
+    std::fs::remove_dir_all(&fast).unwrap();
+    assert!(fast_ratio > 8.0 * ratio, "{line} vs {ratio}");
+    assert!(line.contains("cannot follow"), "{line}");
+}

@@ -270,8 +270,19 @@ fn trajectory(robot: &str, motion: &str, rate_hz: f64) -> Result<(), String> {
     println!("t_s,phase,{}", header.join(","));
     let period_ns = (1e9 / rate_hz) as u64;
     let (mut t_ns, mut worst_leg, mut worst_arm) = (0u64, 0.0_f64, 0.0_f64);
+    let mut previous = joints;
+    // The goal moving fastest relative to its servo's no-load speed: (ratio, role, speed, t, phase).
+    let mut fastest = (0.0_f64, Role::ALL[0], 0.0_f64, 0.0_f64, "");
     loop {
         let out = *engine.tick(&input(t_ns));
+        for r in Role::ALL {
+            let speed_rad_s = (out.goals_rad[r] - previous[r]).abs() * rate_hz;
+            let ratio = speed_rad_s / model.servos[r].no_load_speed_rad_s;
+            if t_ns > 0 && ratio > fastest.0 {
+                fastest = (ratio, r, speed_rad_s, t_ns as f64 * 1e-9, out.phase_name);
+            }
+        }
+        previous = out.goals_rad;
         let row: Vec<String> = out.goals_rad.0.iter().map(|g| format!("{g:.6}")).collect();
         println!(
             "{:.4},{},{}",
@@ -293,6 +304,16 @@ fn trajectory(robot: &str, motion: &str, rate_hz: f64) -> Result<(), String> {
         motion.name(),
         worst_leg * 1e3,
         worst_arm * 1e3
+    );
+    let (ratio, role, speed_rad_s, t_s, phase) = fastest;
+    eprintln!(
+        "fastest goal: {} {speed_rad_s:.1} rad/s at {t_s:.3} s ({phase}), {ratio:.1} x its servo's no-load speed{}",
+        role.key(),
+        if ratio > 1.0 {
+            " (the servo cannot follow: a jump of the goal, or a phase too short)"
+        } else {
+            ""
+        }
     );
     Ok(())
 }
