@@ -30,3 +30,21 @@ def test_bad_names_give_clear_errors(binary):
 def test_servo_speeds_from_robot_toml():
     s = servo_speeds("wolfgang")
     assert s["l_knee"] == pytest.approx(4.82) and s["head_pan"] == pytest.approx(8.17)
+
+
+def test_the_speed_guard_sees_a_jump_inside_a_long_enough_phase():
+    from upright_optimize import guards
+    header = ["t_s", "phase", "l_knee", "head_pan"]
+    speeds = {"l_knee": 4.0, "head_pan": 8.0}
+    # A 1 s phase moving the knee by 1 rad is slow enough (peak 15/8 rad/s < 4) ...
+    smooth = [[i * 0.005, "p", min(i * 0.005, 1.0), 0.0] for i in range(201)]
+    assert not guards.too_fast(guards.phase_checks(header, smooth, speeds))
+    tick = guards.fastest_tick(header, smooth, speeds)
+    assert tick.joint == "l_knee" and not tick.too_fast
+    # ... but the same phase with the head goal jumping 2 rad in one tick is not.
+    jumpy = [r[:3] + [2.0 if r[0] >= 0.5 else 0.0] for r in smooth]
+    assert not guards.too_fast(guards.phase_checks(header, jumpy, speeds))
+    tick = guards.fastest_tick(header, jumpy, speeds)
+    assert tick.too_fast and tick.joint == "head_pan"
+    assert tick.ratio == pytest.approx(2.0 / 0.005 / 8.0)
+    assert tick.violation_s == pytest.approx(2.0 / 8.0 - 0.005)

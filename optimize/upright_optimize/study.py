@@ -191,16 +191,24 @@ class Runner:
         if traj is None:
             job.extra["speed_violation_s"] = 0.0
             return None
-        checks = guards.phase_checks(*traj, self.speeds, self.cfg.speed_factor)
-        bad = guards.too_fast(checks)
-        job.extra["speed_violation_s"] = max((c.min_duration_s - c.duration_s for c in bad), default=0.0)
-        if not bad:
+        factor = self.cfg.speed_factor
+        bad = guards.too_fast(guards.phase_checks(*traj, self.speeds, factor))
+        tick = guards.fastest_tick(*traj, self.speeds, factor)
+        jump = tick if tick is not None and tick.too_fast else None
+        job.extra["speed_violation_s"] = max(
+            [c.min_duration_s - c.duration_s for c in bad] + ([jump.violation_s] if jump else []), default=0.0)
+        if bad:
+            worst = max(bad, key=lambda c: c.min_duration_s / max(c.duration_s, 1e-9))
+            job.extra["too_fast"] = (
+                f"phase {worst.phase} lasts {worst.duration_s:.3f} s but {worst.joint} needs at least "
+                f"{worst.min_duration_s:.3f} s at {factor:g}x its servo's no-load speed")
+        elif jump:
+            job.extra["too_fast"] = (
+                f"the {jump.joint} goal moves at {jump.speed_rad_s:.1f} rad/s at {jump.t_s:.3f} s "
+                f"({jump.phase or 'between motions'}), {jump.ratio:.1f}x {factor:g}x its servo's no-load speed")
+        else:
             return None
-        worst = max(bad, key=lambda c: c.min_duration_s / max(c.duration_s, 1e-9))
-        job.extra["too_fast"] = (
-            f"phase {worst.phase} lasts {worst.duration_s:.3f} s but {worst.joint} needs at least "
-            f"{worst.min_duration_s:.3f} s at {self.cfg.speed_factor:g}x its servo's no-load speed")
-        job.extra["too_fast_phases"] = [c.phase for c in bad]
+        job.extra["too_fast_phases"] = [c.phase for c in bad] + ([jump.phase] if jump else [])
         if self.cfg.speed_guard == "reject":
             return {"ok": True, "rejected": job.extra["too_fast"]}
         return None

@@ -26,7 +26,7 @@ use std::time::Instant;
 use clap::{Args, Parser, Subcommand};
 use nalgebra::{UnitQuaternion, Vector3};
 use upright::engine::{Command, Direction, Engine, Input, State};
-use upright::joints::Role;
+use upright::joints::{JointArray, Role};
 use upright::model::RobotModel;
 use upright::motion::{Motion, MotionConfig};
 use upright::sim::eval;
@@ -256,13 +256,13 @@ fn trajectory(robot: &str, motion: &str, rate_hz: f64) -> Result<(), String> {
     let mut engine = Engine::new(&model, motions.params());
     let (trunk, command) = lying(motion);
     let joints = engine.stance_joints();
-    let input = |t_ns: u64| Input {
+    let input = |t_ns: u64, trunk: UnitQuaternion<f64>, joints_rad: JointArray<f64>| Input {
         t_ns,
-        joints_rad: joints,
+        joints_rad,
         imu_orientation: trunk * model.kinematics.imu_in_base.rotation,
         imu_angular_velocity_rad_s: Vector3::zeros(),
     };
-    engine.tick(&input(0));
+    engine.tick(&input(0, trunk, joints));
     engine
         .command(command)
         .map_err(|e| format!("command refused: {e}"))?;
@@ -274,7 +274,16 @@ fn trajectory(robot: &str, motion: &str, rate_hz: f64) -> Result<(), String> {
     // The goal moving fastest relative to its servo's no-load speed: (ratio, role, speed, t, phase).
     let mut fastest = (0.0_f64, Role::ALL[0], 0.0_f64, 0.0_f64, "");
     loop {
-        let out = *engine.tick(&input(t_ns));
+        // The trunk lies as it fell, except in stabilized phases: there it is where the plan
+        // puts it (the right sole flat on the ground), so that the stabilizer, which corrects
+        // only the difference, adds nothing that a real robot on its plan would not see.
+        let planned = engine
+            .plan()
+            .map(|p| p.sample(t_ns as f64 * 1e-9))
+            .filter(|t| t.stabilized)
+            .map_or(trunk, |t| t.r_sole.rotation.inverse());
+        // The servos follow perfectly: the measured joints are the last goals.
+        let out = *engine.tick(&input(t_ns, planned, previous));
         for r in Role::ALL {
             let speed_rad_s = (out.goals_rad[r] - previous[r]).abs() * rate_hz;
             let ratio = speed_rad_s / model.servos[r].no_load_speed_rad_s;
@@ -309,7 +318,7 @@ fn trajectory(robot: &str, motion: &str, rate_hz: f64) -> Result<(), String> {
     eprintln!(
         "fastest goal: {} {speed_rad_s:.1} rad/s at {t_s:.3} s ({phase}), {ratio:.1} x its servo's no-load speed{}",
         role.key(),
-        if ratio > 1.0 {
+        if ratio > 1.0 + 1e-9 {
             " (the servo cannot follow: a jump of the goal, or a phase too short)"
         } else {
             ""
