@@ -30,6 +30,10 @@ pub const LYING_THRESHOLD_RAD: f64 = core::f64::consts::FRAC_PI_4;
 pub const LEG_REACH_TOLERANCE_M: f64 = 0.002;
 /// Arm IK error above which a tick counts as unreachable, m (arms are best effort).
 pub const ARM_REACH_TOLERANCE_M: f64 = 0.02;
+/// How long the IK may stay out of reach in a running motion before the attempt is broken, s:
+/// the simulator then ends the attempt, the daemon's watchdog raises a fault (its default). One
+/// limit for both, so that a motion that passes in simulation does not trip the daemon.
+pub const IK_UNREACHABLE_LIMIT_S: f64 = 1.0;
 
 /// Measurements for one tick.
 #[derive(Debug, Clone, Copy, PartialEq)]

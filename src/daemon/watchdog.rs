@@ -25,7 +25,8 @@ pub struct WatchdogLimits {
     pub startup_s: f64,
     /// Consecutive ticks that overran before it is a fault (default 10).
     pub overrun_streak: u32,
-    /// Time the IK may stay out of reach during a motion, s (default 0.5).
+    /// Time the IK may stay out of reach during a motion, s (default
+    /// [`crate::engine::IK_UNREACHABLE_LIMIT_S`], 1.0).
     pub ik_unreachable_s: f64,
     /// Goal–measurement difference that counts as not following, rad (default 0.6).
     pub tracking_error_rad: f64,
@@ -39,7 +40,7 @@ impl Default for WatchdogLimits {
             stale_s: 0.02,
             startup_s: 2.0,
             overrun_streak: 10,
-            ik_unreachable_s: 0.5,
+            ik_unreachable_s: crate::engine::IK_UNREACHABLE_LIMIT_S,
             tracking_error_rad: 0.6,
             tracking_s: 0.4,
         }
@@ -276,15 +277,21 @@ mod tests {
             ..facts(7, &goals)
         };
         assert_eq!(w.check(&fresh_state(7), &f), fault::OVERRUNS);
-        let mut raised = 0;
-        for k in 1..=300u64 {
+        // Unreachable from the first tick (2 ms) on: a fault once the limit has passed, not before.
+        let limit_ticks = (WatchdogLimits::default().ik_unreachable_s / 0.002).round() as u64;
+        let mut raised_at = None;
+        for k in 1..=limit_ticks + 50 {
             let now = k * 2_000_000;
             let f = TickFacts {
                 ik_unreachable: true,
                 ..facts(now, &goals)
             };
-            raised |= w.check(&fresh_state(now), &f);
+            let raised = w.check(&fresh_state(now), &f);
+            if raised != 0 && raised_at.is_none() {
+                assert_eq!(raised, fault::IK_UNREACHABLE);
+                raised_at = Some(k);
+            }
         }
-        assert_eq!(raised, fault::IK_UNREACHABLE);
+        assert_eq!(raised_at, Some(limit_ticks + 1));
     }
 }

@@ -36,8 +36,6 @@ pub const STILL_CONFIRM_S: f64 = 1.0;
 pub const STILL_RAD_S: f64 = 0.15;
 /// Largest |fused pitch| and |fused roll| of an upright trunk, rad (20°).
 pub const UPRIGHT_RAD: f64 = 20.0 * core::f64::consts::PI / 180.0;
-/// Consecutive unreachable-IK time that ends an attempt early, s.
-pub const IK_UNREACHABLE_S: f64 = 1.0;
 
 /// Which way the robot has fallen.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -483,7 +481,7 @@ impl Measure {
         }
         if self
             .unreachable_since
-            .is_some_and(|s| t_s - s >= IK_UNREACHABLE_S)
+            .is_some_and(|s| t_s - s >= crate::engine::IK_UNREACHABLE_LIMIT_S)
         {
             return Some(Reason::IkUnreachable);
         }
