@@ -257,11 +257,13 @@ pub fn side(b: &mut PlanBuilder, p: &MotionParams, lying_on_left: bool) -> Resul
         false,
         key().feet(swung, l_in_r(p)).hands_each(left, right),
     )?;
+    // The arms back along the body: the next motion starts from the arm pose of a plain fall.
+    let along_body = Pose6::new(0.0, close, -l, 0.0, FRAC_PI_2, 0.0);
     b.phase(
         "wait_roll",
         k.wait_roll_s,
         false,
-        key().feet(swung, l_in_r(p)).hands_each(left, right),
+        key().feet(swung, l_in_r(p)).hands(along_body),
     )
 }
 
