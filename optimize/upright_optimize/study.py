@@ -205,7 +205,8 @@ class Runner:
         elif jump:
             job.extra["too_fast"] = (
                 f"the {jump.joint} goal moves at {jump.speed_rad_s:.1f} rad/s at {jump.t_s:.3f} s "
-                f"({jump.phase or 'between motions'}), {jump.ratio:.1f}x {factor:g}x its servo's no-load speed")
+                f"({jump.phase or 'between motions'}), {jump.ratio * factor:.1f}x its servo's no-load speed "
+                f"(allowed: {factor:g}x)")
         else:
             return None
         job.extra["too_fast_phases"] = [c.phase for c in bad] + ([jump.phase] if jump else [])

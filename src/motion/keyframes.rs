@@ -241,14 +241,16 @@ pub fn side(b: &mut PlanBuilder, p: &MotionParams, lying_on_left: bool) -> Resul
         false,
         key().feet(tucked, l_in_r(p)).hands(hands_in),
     )?;
-    // The upper arm reaches back over the body and the legs swing back: the mass moves behind
-    // the contact line on the lower side, and the robot tips onto its back.
+    // The upper arm reaches back over the body and the legs swing back, meant to move the mass
+    // behind the contact line on the lower side; in simulation Wolfgang and Sigmaban tip onto
+    // the belly instead (the engine then runs the front motion). The lower arm stays along the
+    // body.
     let upper = Pose6::new(-k.roll_arm_reach_m, close, 0.0, 0.0, PI * 0.75, 0.0);
-    let lower = Pose6::new(0.0, close, -l, 0.0, FRAC_PI_2, 0.0);
+    let along_body = Pose6::new(0.0, close, -l, 0.0, FRAC_PI_2, 0.0);
     let (left, right) = if lying_on_left {
-        (lower, mirror(upper))
+        (along_body, mirror(upper))
     } else {
-        (upper, mirror(lower))
+        (upper, mirror(along_body))
     };
     let swung = Pose6::new(-h.sin() * ll, -d / 2.0, -h.cos() * ll, 0.0, 0.0, 0.0);
     b.phase(
@@ -257,8 +259,7 @@ pub fn side(b: &mut PlanBuilder, p: &MotionParams, lying_on_left: bool) -> Resul
         false,
         key().feet(swung, l_in_r(p)).hands_each(left, right),
     )?;
-    // The arms back along the body: the next motion starts from the arm pose of a plain fall.
-    let along_body = Pose6::new(0.0, close, -l, 0.0, FRAC_PI_2, 0.0);
+    // Both arms back along the body: the next motion starts from the arm pose of a plain fall.
     b.phase(
         "wait_roll",
         k.wait_roll_s,
