@@ -14,7 +14,7 @@
 //! nothing, take no locks and never panic. Goals are always finite and within joint limits; a
 //! non-finite input freezes the goals and is reported in [`Output::input_fault`].
 
-use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
+use nalgebra::{Isometry3, UnitQuaternion, Vector3};
 
 use crate::joints::{JointArray, Limb, Role};
 use crate::kinematics::{IkSolution, Kinematics, gather, scatter};
@@ -28,8 +28,6 @@ use crate::stabilizer::{Stabilizer, StabilizerTerms};
 pub const LYING_THRESHOLD_RAD: f64 = core::f64::consts::FRAC_PI_4;
 /// Leg IK error above which a tick counts as unreachable, m.
 pub const LEG_REACH_TOLERANCE_M: f64 = 0.002;
-/// Arm IK error above which a tick counts as unreachable, m (arms are best effort).
-pub const ARM_REACH_TOLERANCE_M: f64 = 0.02;
 /// How long the IK may stay out of reach in a running motion before the attempt is broken, s:
 /// the simulator then ends the attempt, the daemon's watchdog raises a fault (its default). One
 /// limit for both, so that a motion that passes in simulation does not trip the daemon.
@@ -131,9 +129,9 @@ pub struct IkReport {
     pub leg_position_error_m: f64,
     /// Larger of the two legs' orientation errors, rad.
     pub leg_orientation_error_rad: f64,
-    /// Larger of the two arms' position errors, m.
+    /// Larger of the two arms' position errors, m (arms are best effort: not a fault).
     pub arm_position_error_m: f64,
-    /// Whether any limb missed its target by more than its tolerance.
+    /// Whether a leg missed its target by more than [`LEG_REACH_TOLERANCE_M`].
     pub unreachable: bool,
 }
 
@@ -171,6 +169,12 @@ pub struct Output {
     pub stabilizer: StabilizerTerms,
     /// IK quality of this tick.
     pub ik: IkReport,
+    /// How far the goal furthest behind its target lags, rad: goals move at most at their
+    /// servos' no-load speed, so a phase too short for the servos (or an IK branch change)
+    /// shows here rather than as a jump. 0 when every goal is on its target.
+    pub speed_lag_rad: f64,
+    /// The joint of [`Output::speed_lag_rad`] (`None` without lag).
+    pub speed_lag_joint: Option<Role>,
     /// Whether this tick's input had a non-finite value (goals were frozen).
     pub input_fault: bool,
     /// A fault raised by the engine this tick.
@@ -182,6 +186,8 @@ pub struct Output {
 pub struct Engine {
     kinematics: Kinematics,
     limits: JointArray<JointLimits>,
+    /// Each joint's servo no-load speed, rad/s: no arm goal moves faster.
+    no_load_speed_rad_s: JointArray<f64>,
     params: MotionParams,
     stabilizer: Stabilizer,
     plan: Option<MotionPlan>,
@@ -230,6 +236,7 @@ impl Engine {
         Engine {
             kinematics: model.kinematics,
             limits: model.limits,
+            no_load_speed_rad_s: JointArray(model.servos.0.map(|s| s.no_load_speed_rad_s)),
             params,
             stabilizer: Stabilizer::new(&params.stabilizer),
             plan: None,
@@ -253,6 +260,8 @@ impl Engine {
                 lying: None,
                 stabilizer: StabilizerTerms::default(),
                 ik: IkReport::default(),
+                speed_lag_rad: 0.0,
+                speed_lag_joint: None,
                 input_fault: false,
                 fault: None,
             },
@@ -268,11 +277,34 @@ impl Engine {
             return zero;
         };
         let targets = plan.sample(plan.duration_s());
-        let mut mid = zero;
-        for r in Role::ALL {
-            mid[r] = 0.5 * (self.limits[r].lower_rad + self.limits[r].upper_rad);
+        let k = &self.kinematics;
+        let mut q = zero;
+        let legs = [
+            (
+                Limb::LeftLeg,
+                k.left_leg.solve(&(targets.r_sole * targets.l_sole_in_r)),
+            ),
+            (Limb::RightLeg, k.right_leg.solve(&targets.r_sole)),
+        ];
+        for (limb, sol) in legs {
+            scatter(limb, &sol.q_rad, &mut q);
         }
-        self.solve_targets(&targets.r_sole, &targets, &mid).0
+        let arms = [
+            (
+                Limb::LeftArm,
+                k.left_arm.solve(&k.left_arm.from_shoulder(&targets.l_hand)),
+            ),
+            (
+                Limb::RightArm,
+                k.right_arm
+                    .solve(&k.right_arm.from_shoulder(&targets.r_hand)),
+            ),
+        ];
+        for (limb, sol) in arms {
+            scatter(limb, &sol.q_rad, &mut q);
+        }
+        scatter(Limb::Head, &targets.head_rad, &mut q);
+        self.clamp(&q)
     }
 
     /// The output of the last tick.
@@ -462,7 +494,22 @@ impl Engine {
         for r in Role::ALL {
             predicted[r] = 2.0 * self.out.goals_rad[r] - self.previous_goals[r];
         }
-        let (goals, ik) = self.solve_targets(&r_sole, &targets, &self.clamp(&predicted));
+        let (mut goals, ik) = self.solve_targets(&r_sole, &targets, &self.clamp(&predicted));
+        // Every goal follows its target at most at its servo's no-load speed: where the IK
+        // crosses a singularity it turns the joint, it does not make it jump.
+        self.out.speed_lag_rad = 0.0;
+        self.out.speed_lag_joint = None;
+        for r in Role::ALL {
+            let step = self.no_load_speed_rad_s[r] * dt_s;
+            let from = self.out.goals_rad[r];
+            let target = goals[r];
+            goals[r] = target.min(from + step).max(from - step);
+            let lag = (target - goals[r]).abs();
+            if lag > self.out.speed_lag_rad {
+                self.out.speed_lag_rad = lag;
+                self.out.speed_lag_joint = Some(r);
+            }
+        }
         self.previous_goals = self.out.goals_rad;
         self.out.goals_rad = goals;
         self.out.ik = ik;
@@ -495,12 +542,6 @@ impl Engine {
         reference: &JointArray<f64>,
     ) -> (JointArray<f64>, IkReport) {
         let k = &self.kinematics;
-        let hand = |rel: &Isometry3<f64>, shoulder: Vector3<f64>| {
-            Isometry3::from_parts(
-                Translation3::from(rel.translation.vector + shoulder),
-                rel.rotation,
-            )
-        };
         let ll = k.left_leg.solve_near(
             &(r_sole * targets.l_sole_in_r),
             &gather(Limb::LeftLeg, reference),
@@ -509,11 +550,11 @@ impl Engine {
             .right_leg
             .solve_near(r_sole, &gather(Limb::RightLeg, reference));
         let la = k.left_arm.solve_near(
-            &hand(&targets.l_hand, k.left_arm.shoulder_center()),
+            &k.left_arm.from_shoulder(&targets.l_hand),
             &gather(Limb::LeftArm, reference),
         );
         let ra = k.right_arm.solve_near(
-            &hand(&targets.r_hand, k.right_arm.shoulder_center()),
+            &k.right_arm.from_shoulder(&targets.r_hand),
             &gather(Limb::RightArm, reference),
         );
         let mut goals = *reference;
@@ -546,7 +587,7 @@ fn ik_report(
         leg_position_error_m,
         leg_orientation_error_rad: ll.orientation_error_rad.max(rl.orientation_error_rad),
         arm_position_error_m,
-        unreachable: !(leg_position_error_m <= LEG_REACH_TOLERANCE_M
-            && arm_position_error_m <= ARM_REACH_TOLERANCE_M),
+        // NaN counts as unreachable.
+        unreachable: leg_position_error_m.is_nan() || leg_position_error_m > LEG_REACH_TOLERANCE_M,
     }
 }

@@ -172,9 +172,9 @@ fn sim_refuses_unknown_robot_fall_and_terrain_clearly() {
     assert!(stderr.contains("--terrain-cm = 9"), "{stderr}");
 }
 
-/// `upright trajectory`'s last stderr line: the fastest goal and its multiple of the servo's
-/// no-load speed.
-fn fastest_goal(robot: &std::path::Path) -> (f64, String) {
+/// `upright trajectory`'s fastest goal (its multiple of the servo's no-load speed and the line)
+/// and its line on the largest lag behind the plan.
+fn fastest_goal(robot: &std::path::Path) -> (f64, String, String) {
     let out = upright()
         .args(["trajectory", "--motion", "descend", "--robot"])
         .arg(robot)
@@ -193,16 +193,38 @@ fn fastest_goal(robot: &std::path::Path) -> (f64, String) {
         .and_then(|s| s.rsplit(' ').next())
         .and_then(|s| s.parse::<f64>().ok())
         .unwrap_or_else(|| panic!("no ratio in {line}"));
-    (ratio, line)
+    let lag = stderr
+        .lines()
+        .find(|l| l.starts_with("largest lag behind the plan: "))
+        .unwrap_or_else(|| panic!("no lag line in {stderr}"))
+        .to_owned();
+    (ratio, line, lag)
+}
+
+/// The lag in rad of a "largest lag behind the plan" line (0 for "none").
+fn lag_rad(line: &str) -> f64 {
+    if line.contains(": none") {
+        return 0.0;
+    }
+    line.split(" rad at")
+        .next()
+        .and_then(|s| s.rsplit(' ').next())
+        .and_then(|s| s.parse().ok())
+        .unwrap_or_else(|| panic!("no lag in {line}"))
 }
 
 #[test]
-fn trajectory_reports_goals_faster_than_the_servos() {
+fn trajectory_limits_goals_to_the_servos_and_reports_the_lag() {
     let bundled = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("robots/wolfgang");
-    let (ratio, line) = fastest_goal(&bundled);
-    assert!(ratio > 0.1 && ratio < 1.0, "{line}");
+    let (ratio, line, lag) = fastest_goal(&bundled);
+    assert!(ratio > 0.1 && ratio <= 1.0 + 1e-9, "{line}");
     assert!(!line.contains("cannot follow"), "{line}");
+    // Wolfgang's hand goal leaves the straight arm's reach near the end: the elbow straightens
+    // at its servo's speed and trails by 0.04 rad for a few ticks.
+    let bundled_lag_rad = lag_rad(&lag);
+    assert!(bundled_lag_rad < 0.1, "{lag}");
     // The same sit-down in a tenth of the time: the knees would need 4.5 x their servos' speed.
+    // The goals move at exactly that speed, and fall behind the plan.
     let fast = scratch("fast-descend");
     std::fs::create_dir_all(&fast).unwrap();
     for f in ["robot.urdf", "robot.toml", "motions.toml"] {
@@ -215,8 +237,13 @@ fn trajectory_reports_goals_faster_than_the_servos() {
     );
     assert_ne!(motions, edited, "descend_time_s not found");
     std::fs::write(fast.join("motions.toml"), edited).unwrap();
-    let (fast_ratio, line) = fastest_goal(&fast);
+    let (fast_ratio, line, lag) = fastest_goal(&fast);
     std::fs::remove_dir_all(&fast).unwrap();
-    assert!(fast_ratio > 8.0 * ratio, "{line} vs {ratio}");
-    assert!(line.contains("cannot follow"), "{line}");
+    assert!((fast_ratio - 1.0).abs() < 1e-3, "{line}");
+    assert!(!line.contains("cannot follow"), "{line}");
+    assert!(
+        lag_rad(&lag) > 0.3 && lag_rad(&lag) > 5.0 * bundled_lag_rad,
+        "{lag}"
+    );
+    assert!(lag.contains("cannot follow"), "{lag}");
 }

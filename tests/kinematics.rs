@@ -94,6 +94,45 @@ fn non_finite_targets_are_unreachable_not_nan() {
     assert!(!sol.reachable && sol.q_rad.iter().all(|v| v.is_finite()));
 }
 
+/// Wolfgang's arm stretched sideways lies along its shoulder pitch axis, so the hand position
+/// (nearly) leaves that joint free: in a running motion the orientation sets it. bitbots'
+/// "hands to the side" (yaw 90°) wants the pitch at −90°, "rotate hands" (then roll −90°) the arm
+/// turned a quarter further about itself, to −180°.
+#[test]
+fn the_orientation_turns_an_arm_stretched_along_its_shoulder_pitch_axis() {
+    let (model, _) = common::load("wolfgang");
+    let arm = &model.kinematics.left_arm;
+    let half_pi = core::f64::consts::FRAC_PI_2;
+    let sideways = |roll: f64| {
+        arm.from_shoulder(&Isometry3::from_parts(
+            Translation3::new(0.0, 0.40, 0.0),
+            UnitQuaternion::from_euler_angles(roll, 0.0, half_pi),
+        ))
+    };
+    let track = |mut q: [f64; 3], roll: f64| {
+        let mut sol = arm.solve_near(&sideways(roll), &q);
+        for _ in 0..100 {
+            sol = arm.solve_near(&sideways(roll), &q);
+            q = sol.q_rad;
+        }
+        sol
+    };
+    // Stretched sideways (0.40 m is beyond reach: the straight arm points at the target), the
+    // arm turned to a pitch of −1 rad.
+    let side = track([-1.0, -half_pi, -half_pi], 0.0);
+    assert!(side.position_error_m < 0.04, "{side:?}");
+    assert!((side.q_rad[1] + half_pi).abs() < 0.05, "roll: {side:?}");
+    assert!((side.q_rad[0] + half_pi).abs() < 0.1, "pitch: {side:?}");
+    assert!(side.orientation_error_rad < 0.1, "{side:?}");
+    let rotated = track(side.q_rad, -half_pi);
+    assert!(rotated.position_error_m < 0.04, "{rotated:?}");
+    assert!(
+        (rotated.q_rad[0] + 2.0 * half_pi).abs() < 0.1,
+        "pitch: {rotated:?}"
+    );
+    assert!(rotated.orientation_error_rad < 0.1, "{rotated:?}");
+}
+
 #[test]
 fn ik_is_deterministic() {
     let (model, _) = common::load("wolfgang");

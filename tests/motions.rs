@@ -1,5 +1,6 @@
 //! Every motion of every robot, run through the engine from the robot's measured pose: goals are
-//! finite and within joint limits over the whole motion; standing and seated poses are reached.
+//! finite, within joint limits and never faster than their servos' no-load speed over the whole
+//! motion; standing and seated poses are reached.
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
 
 mod common;
@@ -36,6 +37,7 @@ fn every_motion_gives_finite_in_limit_goals() {
             // A side roll goes on with the back motion here (the trunk still reads a side).
             let side = matches!(motion, Motion::SideLeft | Motion::SideRight);
             let mut rolled = false;
+            let mut previous = joints;
             loop {
                 let out = *engine.tick(&common::input(&model, t, joints, trunk));
                 if out.motion != Some(motion) {
@@ -50,7 +52,21 @@ fn every_motion_gives_finite_in_limit_goals() {
                         g.is_finite() && g >= l.lower_rad && g <= l.upper_rad,
                         "{robot} {motion:?} {r:?} = {g}"
                     );
+                    // No goal jumps: at most the servo's no-load speed over one tick. (A plan
+                    // starts from the measured joints, which here stay at the stance.)
+                    let step = if out.motion_time_s > 0.0 {
+                        (g - previous[r]).abs()
+                    } else {
+                        0.0
+                    };
+                    let allowed = model.servos[r].no_load_speed_rad_s * TICK_NS as f64 * 1e-9;
+                    assert!(
+                        step <= allowed * (1.0 + 1e-9),
+                        "{robot} {motion:?} {r:?} moves {step} rad in one tick ({}), {allowed} allowed",
+                        out.phase_name
+                    );
                 }
+                previous = out.goals_rad;
                 if out.ik.leg_position_error_m > worst_leg {
                     worst_phase = out.phase_name;
                 }

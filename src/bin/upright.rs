@@ -273,6 +273,9 @@ fn trajectory(robot: &str, motion: &str, rate_hz: f64) -> Result<(), String> {
     let mut previous = joints;
     // The goal moving fastest relative to its servo's no-load speed: (ratio, role, speed, t, phase).
     let mut fastest = (0.0_f64, Role::ALL[0], 0.0_f64, 0.0_f64, "");
+    // The goal furthest behind its target (goals are limited to the no-load speed): (lag, role,
+    // t, phase).
+    let mut behind = (0.0_f64, None, 0.0_f64, "");
     loop {
         // The trunk lies as it fell, except in stabilized phases: there it is where the plan
         // puts it (the right sole flat on the ground), so that the stabilizer, which corrects
@@ -290,6 +293,14 @@ fn trajectory(robot: &str, motion: &str, rate_hz: f64) -> Result<(), String> {
             if t_ns > 0 && ratio > fastest.0 {
                 fastest = (ratio, r, speed_rad_s, t_ns as f64 * 1e-9, out.phase_name);
             }
+        }
+        if out.speed_lag_rad > behind.0 {
+            behind = (
+                out.speed_lag_rad,
+                out.speed_lag_joint,
+                t_ns as f64 * 1e-9,
+                out.phase_name,
+            );
         }
         previous = out.goals_rad;
         let row: Vec<String> = out.goals_rad.0.iter().map(|g| format!("{g:.6}")).collect();
@@ -324,6 +335,15 @@ fn trajectory(robot: &str, motion: &str, rate_hz: f64) -> Result<(), String> {
             ""
         }
     );
+    match behind {
+        (lag_rad, Some(role), t_s, phase) => eprintln!(
+            "largest lag behind the plan: {} {lag_rad:.3} rad at {t_s:.3} s ({phase}): the plan asks \
+             more than the servo's no-load speed (the servo cannot follow: a phase too short, or \
+             a jump of the IK)",
+            role.key()
+        ),
+        _ => eprintln!("largest lag behind the plan: none (every goal within its servo's speed)"),
+    }
     Ok(())
 }
 

@@ -5,13 +5,17 @@
 //! shoulder–hand distance and the shoulder from a two-axis rotation; of the candidate solutions
 //! within limits the one whose hand orientation is closest to the target is kept (a 3-DoF arm
 //! cannot match a 6-D goal, as in the paper's BioIK use). Damped Newton on the exact chain then
-//! removes the seed's error (Darwin's shoulder axes miss each other by 16 mm). Units: m, rad.
+//! removes the seed's error (Darwin's shoulder axes miss each other by 16 mm). Where the position
+//! leaves a joint free (the hand on the shoulder pitch axis), an orientation step sets it: that
+//! is how bitbots_dynup's "rotate hands" phase turns a stretched arm about itself. A running
+//! motion ([`ArmIk::solve_near`]) is followed from the previous goals only, never by switching
+//! branches. Units: m, rad.
 //!
 //! RT contract: allocation-free, bounded work, never panics, results within joint limits.
 
 use nalgebra::{Isometry3, Point3, Vector3};
 
-use super::chain::{Chain, ChainState};
+use super::chain::{Chain, ChainState, rotation_error};
 use super::leg::wrap_near;
 use super::refine::{Objective, refine};
 use super::subproblems::{line_meeting, rotation_for_distance, two_axis_rotation};
@@ -22,6 +26,13 @@ use super::{IkSolution, REACH_TOLERANCE, REFINE_TOLERANCE, TRACKING_STEPS};
 pub const NEWTON_STEPS: usize = 30;
 /// Aim-point corrections of the closed-form seed.
 const SEED_PASSES: usize = 3;
+/// Weight of the hand's orientation error against its position error in the orientation step,
+/// m/rad. Small: off a singularity the step hardly moves the arm; where the hand lies on the
+/// shoulder pitch axis (arm stretched sideways) that joint leaves the position unchanged, and
+/// the orientation alone decides it (bitbots_dynup's "rotate hands" phase turns the arm there).
+const ORIENTATION_WEIGHT_M: f64 = 0.01;
+/// Orientation steps (each followed by a position refinement) in a stand-alone solve.
+const ORIENTATION_PASSES: usize = 4;
 
 /// An arm solver for one arm, built once from the model.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -63,78 +74,57 @@ impl ArmIk {
         self.shoulder_center
     }
 
+    /// A hand pose given relative to the shoulder centre (orientation in the base frame) as a
+    /// base-frame target.
+    pub fn from_shoulder(&self, relative: &Isometry3<f64>) -> Isometry3<f64> {
+        Isometry3::from_parts(
+            (relative.translation.vector + self.shoulder_center).into(),
+            relative.rotation,
+        )
+    }
+
     /// Hand frame in the base frame for joint angles `q_rad`.
     pub fn forward(&self, q_rad: &[f64; 3]) -> Isometry3<f64> {
         self.chain.forward(q_rad)
     }
 
     /// Joint angles putting the hand at `target`'s position; its orientation picks between the
-    /// candidate solutions. `reachable` and the errors refer to the position only.
+    /// candidate solutions and, where the position leaves a joint free, sets that joint.
+    /// `reachable` and the errors refer to the position only.
     pub fn solve(&self, target: &Isometry3<f64>) -> IkSolution<3> {
-        self.solve_inner(target, None)
+        self.search(target)
     }
 
-    /// Like [`ArmIk::solve`], preferring the candidate nearest `reference` (e.g. the previous
-    /// goals, for continuity) over orientation.
+    /// The goals of a running motion: `target` followed from `reference` (the previous goals or
+    /// their extrapolation) by an orientation step and Newton steps on the position, without a
+    /// search over the closed-form branches. Near a singularity (e.g. the hole around the
+    /// shoulder pitch axis that a bent arm cannot reach) a Newton step can still land far from
+    /// `reference`; the engine limits how fast its goals move.
     pub fn solve_near(&self, target: &Isometry3<f64>, reference: &[f64; 3]) -> IkSolution<3> {
-        self.solve_inner(target, Some(reference))
+        if !target.translation.vector.iter().all(|v| v.is_finite()) {
+            return IkSolution::unreachable(self.chain.clamp(reference));
+        }
+        let turned = self.orientation_step(reference, target);
+        self.position_step(turned, target, TRACKING_STEPS)
     }
 
-    fn solve_inner(&self, target: &Isometry3<f64>, reference: Option<&[f64; 3]>) -> IkSolution<3> {
+    fn search(&self, target: &Isometry3<f64>) -> IkSolution<3> {
         let goal = target.translation.vector;
         if !goal.iter().all(|v| v.is_finite()) {
             return IkSolution::unreachable(self.chain.clamp(&[0.0; 3]));
         }
-        // Seeds in order: the reference (in a running motion the previous goals, one or two
-        // Newton steps from the answer), the best closed-form candidate, and only for a
-        // stand-alone solve of a goal within reach the other candidates and a fixed grid over the
-        // joint ranges (they rescue the rare seed that stalls at a singularity; bounded: 32).
-        let attempt = |seed: [f64; 3], steps: usize| {
-            let refined = refine(
-                &self.chain,
-                seed,
-                REFINE_TOLERANCE,
-                steps,
-                &HandGoal {
-                    chain: &self.chain,
-                    goal,
-                },
-            );
-            let mut sol = IkSolution::evaluate(refined.q, &refined.state.tip, target);
-            sol.reachable = sol.position_error_m <= REACH_TOLERANCE;
-            sol
-        };
+        // Seeds: the closed-form candidates, best first, and for a goal within reach a fixed
+        // grid over the joint ranges (it rescues the rare seed that stalls at a singularity;
+        // bounded: 31). The first seed that reaches the goal is turned to its orientation.
         let within_reach = (goal - self.shoulder_center).norm() <= self.reach_m;
-        let mut best: Option<IkSolution<3>> = None;
-        if let Some(r) = reference {
-            let sol = attempt(*r, TRACKING_STEPS);
-            // Beyond reach, a running motion keeps the closest point near its previous goals.
-            if sol.reachable || !within_reach {
-                return sol;
-            }
-            best = Some(sol);
-        }
-        let exhaustive = reference.is_none() && within_reach;
-        let steps = if exhaustive {
-            NEWTON_STEPS
-        } else {
-            2 * TRACKING_STEPS
-        };
-        let ranked = self.ranked_candidates(target, reference);
-        let first = ranked.first().map(|q| {
-            if reference.is_some() {
-                self.aimed(q, &goal)
-            } else {
-                *q
-            }
-        });
-        let rest = ranked
+        let ranked = self.ranked_candidates(target);
+        let seeds = ranked
             .into_iter()
-            .skip(1)
             .chain((0..27).map(|i| self.grid_seed(i)))
-            .filter(|_| exhaustive);
-        for seed in first.into_iter().chain(rest) {
-            let sol = attempt(seed, steps);
+            .take(if within_reach { 31 } else { 1 });
+        let mut best: Option<IkSolution<3>> = None;
+        for seed in seeds {
+            let sol = self.position_step(seed, target, NEWTON_STEPS);
             if best.is_none_or(|b| sol.position_error_m < b.position_error_m - REACH_TOLERANCE) {
                 best = Some(sol);
             }
@@ -142,30 +132,79 @@ impl ArmIk {
                 break;
             }
         }
-        best.unwrap_or_else(|| IkSolution::unreachable(self.chain.clamp(&[0.0; 3])))
+        match best {
+            Some(b) => self.oriented(b, target),
+            None => IkSolution::unreachable(self.chain.clamp(&[0.0; 3])),
+        }
     }
 
-    /// The four closed-form candidates, best first: within limits, then nearest `reference`
-    /// (continuity) or, without one, aimed and then closest to the target position and
-    /// orientation.
-    fn ranked_candidates(
-        &self,
-        target: &Isometry3<f64>,
-        reference: Option<&[f64; 3]>,
-    ) -> [[f64; 3]; 4] {
-        let goal = target.translation.vector;
-        let mut ranked = self.candidates(&goal).map(|q| match reference {
-            Some(r) => (q, 1e3 * self.chain.violation(&q) + dist(&q, r)),
-            None => {
-                let q = self.aimed(&q, &goal);
-                let tip = self.chain.forward(&q);
-                let position_gap = (tip.translation.vector - goal).norm();
-                let orientation_gap = (target.rotation * tip.rotation.inverse()).angle();
-                (
-                    q,
-                    1e3 * self.chain.violation(&q) + 10.0 * position_gap + orientation_gap,
-                )
+    /// One Gauss-Newton step from `q` on the hand position and the orientation weighted by
+    /// [`ORIENTATION_WEIGHT_M`]: off a singularity it hardly moves the arm, where the position
+    /// leaves a joint free it sets that joint.
+    fn orientation_step(&self, q: &[f64; 3], target: &Isometry3<f64>) -> [f64; 3] {
+        refine(
+            &self.chain,
+            *q,
+            REFINE_TOLERANCE,
+            1,
+            &HandPose {
+                chain: &self.chain,
+                target,
+            },
+        )
+        .q
+    }
+
+    /// `placed` turned towards the target orientation where that costs no position: orientation
+    /// steps, each followed by a position refinement, while the position does not get worse.
+    fn oriented(&self, placed: IkSolution<3>, target: &Isometry3<f64>) -> IkSolution<3> {
+        let mut out = placed;
+        for _ in 0..ORIENTATION_PASSES {
+            let turned = self.orientation_step(&out.q_rad, target);
+            let sol = self.position_step(turned, target, TRACKING_STEPS);
+            if sol.position_error_m > out.position_error_m + REACH_TOLERANCE {
+                break;
             }
+            out = sol;
+        }
+        out
+    }
+
+    /// Newton refinement of the hand position from `seed`.
+    fn position_step(
+        &self,
+        seed: [f64; 3],
+        target: &Isometry3<f64>,
+        steps: usize,
+    ) -> IkSolution<3> {
+        let refined = refine(
+            &self.chain,
+            seed,
+            REFINE_TOLERANCE,
+            steps,
+            &HandGoal {
+                chain: &self.chain,
+                goal: target.translation.vector,
+            },
+        );
+        let mut sol = IkSolution::evaluate(refined.q, &refined.state.tip, target);
+        sol.reachable = sol.position_error_m <= REACH_TOLERANCE;
+        sol
+    }
+
+    /// The four closed-form candidates, best first: within limits, aimed, then closest to the
+    /// target position and orientation.
+    fn ranked_candidates(&self, target: &Isometry3<f64>) -> [[f64; 3]; 4] {
+        let goal = target.translation.vector;
+        let mut ranked = self.candidates(&goal).map(|q| {
+            let q = self.aimed(&q, &goal);
+            let tip = self.chain.forward(&q);
+            let position_gap = (tip.translation.vector - goal).norm();
+            let orientation_gap = (target.rotation * tip.rotation.inverse()).angle();
+            (
+                q,
+                1e3 * self.chain.violation(&q) + 10.0 * position_gap + orientation_gap,
+            )
         });
         ranked.sort_by(|a, b| a.1.total_cmp(&b.1));
         ranked.map(|(q, _)| q)
@@ -245,6 +284,35 @@ impl ArmIk {
 
 fn dist(a: &[f64; 3], b: &[f64; 3]) -> f64 {
     a.iter().zip(b).map(|(x, y)| (x - y).abs()).sum()
+}
+
+/// The orientation step's objective: hand position error and the orientation error weighted
+/// by [`ORIENTATION_WEIGHT_M`].
+struct HandPose<'a> {
+    chain: &'a Chain<3>,
+    target: &'a Isometry3<f64>,
+}
+
+impl Objective<3, 6> for HandPose<'_> {
+    fn residual(&self, q: &[f64; 3]) -> ([f64; 6], ChainState<3>) {
+        let st = self.chain.state(q);
+        let dp = self.target.translation.vector - st.tip.translation.vector;
+        let dr = ORIENTATION_WEIGHT_M * rotation_error(&self.target.rotation, &st.tip.rotation);
+        ([dp.x, dp.y, dp.z, dr.x, dr.y, dr.z], st)
+    }
+
+    fn jacobian(&self, st: &ChainState<3>) -> [[f64; 3]; 6] {
+        let p = st.tip.translation.vector;
+        let mut jac = [[0.0; 3]; 6];
+        for (c, (axis, point)) in st.axes.iter().zip(&st.points).enumerate() {
+            let lin = axis.cross(&(p - point));
+            for r in 0..3 {
+                jac[r][c] = lin[r];
+                jac[r + 3][c] = ORIENTATION_WEIGHT_M * axis[r];
+            }
+        }
+        jac
+    }
 }
 
 /// The arm's refinement objective: hand position error only.

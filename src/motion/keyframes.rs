@@ -14,8 +14,10 @@ use super::plan::{Keyframe, PlanBuilder, mirror};
 use crate::pose::Pose6;
 use crate::spline::SplineError;
 
-/// Time the head takes to reach its goal, s.
-const HEAD_MOVE_S: f64 = 0.3;
+/// Time the head takes to reach its goal, s: a rest-to-rest quintic peaks at 15/8 of its mean
+/// speed, so a 120° tilt then stays within a 7.5 rad/s servo's no-load speed (0.3 s, bitbots'
+/// value, asked Wolfgang's head for 8.7 rad/s on its way back from −80°).
+const HEAD_MOVE_S: f64 = 0.35;
 
 fn key() -> Keyframe {
     Keyframe::default()
