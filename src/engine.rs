@@ -1,7 +1,7 @@
 //! The per-tick pipeline and state machine: measured joints + IMU in, 20 joint goals out.
 //!
 //! Pipeline while a motion runs: spline targets at t → stabilizer (stabilized phases only) →
-//! leg and arm IK → head goals → limits. States: holding, standing up (which motion, which
+//! leg and arm IK → head goals → limits → servo speed limit. States: holding, standing up (which motion, which
 //! phase), standing, sitting down, limp. Commands are checked against the current state when
 //! given ([`Engine::command`]) and take effect at the next tick, which plans the motion from the
 //! robot's *measured* pose. The engine picks front/back/side from the IMU for `StandUp(Auto)`.
@@ -11,8 +11,9 @@
 //! clock.
 //!
 //! RT contract: [`Engine::tick`] and [`Engine::command`] are pure (no IO, no clock), allocate
-//! nothing, take no locks and never panic. Goals are always finite and within joint limits; a
-//! non-finite input freezes the goals and is reported in [`Output::input_fault`].
+//! nothing, take no locks and never panic. Goals are always finite and within joint limits, and
+//! in a running motion move at most at their servos' no-load speed; a non-finite input freezes
+//! the goals and is reported in [`Output::input_fault`].
 
 use nalgebra::{Isometry3, UnitQuaternion, Vector3};
 
@@ -186,7 +187,7 @@ pub struct Output {
 pub struct Engine {
     kinematics: Kinematics,
     limits: JointArray<JointLimits>,
-    /// Each joint's servo no-load speed, rad/s: no arm goal moves faster.
+    /// Each joint's servo no-load speed, rad/s: no goal moves faster.
     no_load_speed_rad_s: JointArray<f64>,
     params: MotionParams,
     stabilizer: Stabilizer,

@@ -218,7 +218,6 @@ fn trajectory_limits_goals_to_the_servos_and_reports_the_lag() {
     let bundled = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("robots/wolfgang");
     let (ratio, line, lag) = fastest_goal(&bundled);
     assert!(ratio > 0.1 && ratio <= 1.0 + 1e-9, "{line}");
-    assert!(!line.contains("cannot follow"), "{line}");
     // Wolfgang's hand goal leaves the straight arm's reach near the end: the elbow straightens
     // at its servo's speed and trails by 0.04 rad for a few ticks.
     let bundled_lag_rad = lag_rad(&lag);
@@ -240,7 +239,6 @@ fn trajectory_limits_goals_to_the_servos_and_reports_the_lag() {
     let (fast_ratio, line, lag) = fastest_goal(&fast);
     std::fs::remove_dir_all(&fast).unwrap();
     assert!((fast_ratio - 1.0).abs() < 1e-3, "{line}");
-    assert!(!line.contains("cannot follow"), "{line}");
     assert!(
         lag_rad(&lag) > 0.3 && lag_rad(&lag) > 5.0 * bundled_lag_rad,
         "{lag}"

@@ -327,13 +327,8 @@ fn trajectory(robot: &str, motion: &str, rate_hz: f64) -> Result<(), String> {
     );
     let (ratio, role, speed_rad_s, t_s, phase) = fastest;
     eprintln!(
-        "fastest goal: {} {speed_rad_s:.1} rad/s at {t_s:.3} s ({phase}), {ratio:.1} x its servo's no-load speed{}",
+        "fastest goal: {} {speed_rad_s:.1} rad/s at {t_s:.3} s ({phase}), {ratio:.1} x its servo's no-load speed",
         role.key(),
-        if ratio > 1.0 + 1e-9 {
-            " (the servo cannot follow: a jump of the goal, or a phase too short)"
-        } else {
-            ""
-        }
     );
     match behind {
         (lag_rad, Some(role), t_s, phase) => eprintln!(

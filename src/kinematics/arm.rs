@@ -92,23 +92,6 @@ impl ArmIk {
     /// candidate solutions and, where the position leaves a joint free, sets that joint.
     /// `reachable` and the errors refer to the position only.
     pub fn solve(&self, target: &Isometry3<f64>) -> IkSolution<3> {
-        self.search(target)
-    }
-
-    /// The goals of a running motion: `target` followed from `reference` (the previous goals or
-    /// their extrapolation) by an orientation step and Newton steps on the position, without a
-    /// search over the closed-form branches. Near a singularity (e.g. the hole around the
-    /// shoulder pitch axis that a bent arm cannot reach) a Newton step can still land far from
-    /// `reference`; the engine limits how fast its goals move.
-    pub fn solve_near(&self, target: &Isometry3<f64>, reference: &[f64; 3]) -> IkSolution<3> {
-        if !target.translation.vector.iter().all(|v| v.is_finite()) {
-            return IkSolution::unreachable(self.chain.clamp(reference));
-        }
-        let turned = self.orientation_step(reference, target);
-        self.position_step(turned, target, TRACKING_STEPS)
-    }
-
-    fn search(&self, target: &Isometry3<f64>) -> IkSolution<3> {
         let goal = target.translation.vector;
         if !goal.iter().all(|v| v.is_finite()) {
             return IkSolution::unreachable(self.chain.clamp(&[0.0; 3]));
@@ -136,6 +119,19 @@ impl ArmIk {
             Some(b) => self.oriented(b, target),
             None => IkSolution::unreachable(self.chain.clamp(&[0.0; 3])),
         }
+    }
+
+    /// The goals of a running motion: `target` followed from `reference` (the previous goals or
+    /// their extrapolation) by an orientation step and Newton steps on the position, without a
+    /// search over the closed-form branches. Near a singularity (e.g. the hole around the
+    /// shoulder pitch axis that a bent arm cannot reach) a Newton step can still land far from
+    /// `reference`; the engine limits how fast its goals move.
+    pub fn solve_near(&self, target: &Isometry3<f64>, reference: &[f64; 3]) -> IkSolution<3> {
+        if !target.translation.vector.iter().all(|v| v.is_finite()) {
+            return IkSolution::unreachable(self.chain.clamp(reference));
+        }
+        let turned = self.orientation_step(reference, target);
+        self.position_step(turned, target, TRACKING_STEPS)
     }
 
     /// One Gauss-Newton step from `q` on the hand position and the orientation weighted by
