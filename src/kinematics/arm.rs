@@ -15,9 +15,9 @@
 
 use nalgebra::{Isometry3, Point3, Vector3};
 
-use super::chain::{Chain, ChainState, rotation_error};
+use super::chain::{Chain, ChainState};
 use super::leg::wrap_near;
-use super::refine::{Objective, refine};
+use super::refine::{Objective, PoseGoal, refine};
 use super::subproblems::{line_meeting, rotation_for_distance, two_axis_rotation};
 use super::{IkSolution, REACH_TOLERANCE, REFINE_TOLERANCE, TRACKING_STEPS};
 
@@ -143,9 +143,10 @@ impl ArmIk {
             *q,
             REFINE_TOLERANCE,
             1,
-            &HandPose {
+            &PoseGoal {
                 chain: &self.chain,
                 target,
+                orientation_weight_m: ORIENTATION_WEIGHT_M,
             },
         )
         .q
@@ -280,35 +281,6 @@ impl ArmIk {
 
 fn dist(a: &[f64; 3], b: &[f64; 3]) -> f64 {
     a.iter().zip(b).map(|(x, y)| (x - y).abs()).sum()
-}
-
-/// The orientation step's objective: hand position error and the orientation error weighted
-/// by [`ORIENTATION_WEIGHT_M`].
-struct HandPose<'a> {
-    chain: &'a Chain<3>,
-    target: &'a Isometry3<f64>,
-}
-
-impl Objective<3, 6> for HandPose<'_> {
-    fn residual(&self, q: &[f64; 3]) -> ([f64; 6], ChainState<3>) {
-        let st = self.chain.state(q);
-        let dp = self.target.translation.vector - st.tip.translation.vector;
-        let dr = ORIENTATION_WEIGHT_M * rotation_error(&self.target.rotation, &st.tip.rotation);
-        ([dp.x, dp.y, dp.z, dr.x, dr.y, dr.z], st)
-    }
-
-    fn jacobian(&self, st: &ChainState<3>) -> [[f64; 3]; 6] {
-        let p = st.tip.translation.vector;
-        let mut jac = [[0.0; 3]; 6];
-        for (c, (axis, point)) in st.axes.iter().zip(&st.points).enumerate() {
-            let lin = axis.cross(&(p - point));
-            for r in 0..3 {
-                jac[r][c] = lin[r];
-                jac[r + 3][c] = ORIENTATION_WEIGHT_M * axis[r];
-            }
-        }
-        jac
-    }
 }
 
 /// The arm's refinement objective: hand position error only.

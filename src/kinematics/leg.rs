@@ -19,8 +19,8 @@
 
 use nalgebra::{Isometry3, Point3, Unit, UnitQuaternion, Vector3};
 
-use super::chain::{Chain, ChainState, rotation_error};
-use super::refine::{Objective, refine};
+use super::chain::Chain;
+use super::refine::{PoseGoal, refine};
 use super::subproblems::{line_meeting, rotation_for_distance, rotation_onto, two_axis_rotation};
 use super::{IkSolution, REACH_TOLERANCE, REFINE_TOLERANCE, TRACKING_STEPS};
 
@@ -198,9 +198,10 @@ impl LegIk {
         if !finite {
             return IkSolution::unreachable(self.chain.clamp(&[0.0; 6]));
         }
-        let goal = SoleGoal {
+        let goal = PoseGoal {
             chain: &self.chain,
             target,
+            orientation_weight_m: 1.0,
         };
         // The hip-yaw fixed point can settle on a wrong branch when the foot's own yaw is a poor
         // first guess: for a stand-alone solve (no previous goals to stay near) the reference's
@@ -517,34 +518,6 @@ fn candidates<T: Copy>(
 pub(crate) fn wrap_near(angle: f64, center: f64) -> f64 {
     let tau = core::f64::consts::TAU;
     angle - ((angle - center) / tau).round() * tau
-}
-
-/// The leg's refinement objective: sole position and orientation error (rotation vector).
-struct SoleGoal<'a> {
-    chain: &'a Chain<6>,
-    target: &'a Isometry3<f64>,
-}
-
-impl Objective<6, 6> for SoleGoal<'_> {
-    fn residual(&self, q: &[f64; 6]) -> ([f64; 6], ChainState<6>) {
-        let st = self.chain.state(q);
-        let dp = self.target.translation.vector - st.tip.translation.vector;
-        let dr = rotation_error(&self.target.rotation, &st.tip.rotation);
-        ([dp.x, dp.y, dp.z, dr.x, dr.y, dr.z], st)
-    }
-
-    fn jacobian(&self, st: &ChainState<6>) -> [[f64; 6]; 6] {
-        let p = st.tip.translation.vector;
-        let mut jac = [[0.0; 6]; 6];
-        for (c, (axis, point)) in st.axes.iter().zip(&st.points).enumerate() {
-            let lin = axis.cross(&(p - point));
-            for r in 0..3 {
-                jac[r][c] = lin[r];
-                jac[r + 3][c] = axis[r];
-            }
-        }
-        jac
-    }
 }
 
 /// An IK result from the refinement's final residual (no extra forward kinematics).

@@ -10,7 +10,9 @@
 //!
 //! RT contract: fixed-size arrays only, allocation-free, never panics, deterministic.
 
-use super::chain::{Chain, ChainState};
+use nalgebra::Isometry3;
+
+use super::chain::{Chain, ChainState, rotation_error};
 
 /// A step must shrink the squared residual below this fraction for the iteration to go on.
 const STALL_RATIO: f64 = 0.99;
@@ -25,6 +27,41 @@ pub trait Objective<const N: usize, const M: usize> {
     fn residual(&self, q: &[f64; N]) -> ([f64; M], ChainState<N>);
     /// `∂current/∂q` at the state returned with a residual.
     fn jacobian(&self, state: &ChainState<N>) -> [[f64; N]; M];
+}
+
+/// The tip's full-pose objective: position error (m) and orientation error as a rotation vector
+/// (rad) times `orientation_weight_m` (m/rad): 1 for a leg's sole, which must match both; small
+/// for an arm's hand, whose orientation only decides what the position leaves free.
+pub struct PoseGoal<'a, const N: usize> {
+    /// The chain whose tip is placed.
+    pub chain: &'a Chain<N>,
+    /// The tip's target pose in the base frame.
+    pub target: &'a Isometry3<f64>,
+    /// Weight of the orientation rows, m/rad.
+    pub orientation_weight_m: f64,
+}
+
+impl<const N: usize> Objective<N, 6> for PoseGoal<'_, N> {
+    fn residual(&self, q: &[f64; N]) -> ([f64; 6], ChainState<N>) {
+        let st = self.chain.state(q);
+        let dp = self.target.translation.vector - st.tip.translation.vector;
+        let dr =
+            self.orientation_weight_m * rotation_error(&self.target.rotation, &st.tip.rotation);
+        ([dp.x, dp.y, dp.z, dr.x, dr.y, dr.z], st)
+    }
+
+    fn jacobian(&self, st: &ChainState<N>) -> [[f64; N]; 6] {
+        let p = st.tip.translation.vector;
+        let mut jac = [[0.0; N]; 6];
+        for (c, (axis, point)) in st.axes.iter().zip(&st.points).enumerate() {
+            let lin = axis.cross(&(p - point));
+            for r in 0..3 {
+                jac[r][c] = lin[r];
+                jac[r + 3][c] = self.orientation_weight_m * axis[r];
+            }
+        }
+        jac
+    }
 }
 
 /// The outcome of [`refine`].
