@@ -354,13 +354,19 @@
       <mass value="0.24231"/>
       <inertia ixx="0.00049511" iyy="0.0004546" izz="0.00012083" ixy="-2.53388e-06" ixz="2.8069e-05" iyz="4.33257e-06"/>
     </inertial>
+    <!-- Between the side plates the thigh is 57 mm wide; only the knee servo's horn (r 14 mm,
+         near the knee) sticks out 22 mm further. -->
     <collision>
-      <origin xyz="0.003936 0.035499 -0.085601" rpy="0 0 0"/>
-      <geometry><box size="0.06897 0.079 0.2072"/></geometry>
+      <origin xyz="0.003936 0.0245 -0.085601" rpy="0 0 0"/>
+      <geometry><box size="0.06897 0.057 0.2072"/></geometry>
+    </collision>
+    <collision>
+      <origin xyz="0.014 0.064 -0.138" rpy="0 0 0"/>
+      <geometry><box size="0.028 0.022 0.028"/></geometry>
     </collision>
     <visual>
-      <origin xyz="0.003936 0.035499 -0.085601" rpy="0 0 0"/>
-      <geometry><box size="0.06897 0.079 0.2072"/></geometry>
+      <origin xyz="0.003936 0.0245 -0.085601" rpy="0 0 0"/>
+      <geometry><box size="0.06897 0.057 0.2072"/></geometry>
     </visual>
   </link>
 
@@ -547,12 +553,16 @@
       <inertia ixx="0.00050172" iyy="0.00045893" izz="0.00011341" ixy="8.33594e-06" ixz="1.6775e-05" iyz="-4.69162e-06"/>
     </inertial>
     <collision>
-      <origin xyz="0.004153 -0.0375 -0.085725" rpy="0 0 0"/>
-      <geometry><box size="0.06941 0.079 0.20745"/></geometry>
+      <origin xyz="0.004153 -0.0265 -0.085725" rpy="0 0 0"/>
+      <geometry><box size="0.06941 0.057 0.20745"/></geometry>
+    </collision>
+    <collision>
+      <origin xyz="0.014 -0.066 -0.138" rpy="0 0 0"/>
+      <geometry><box size="0.028 0.022 0.028"/></geometry>
     </collision>
     <visual>
-      <origin xyz="0.004153 -0.0375 -0.085725" rpy="0 0 0"/>
-      <geometry><box size="0.06941 0.079 0.20745"/></geometry>
+      <origin xyz="0.004153 -0.0265 -0.085725" rpy="0 0 0"/>
+      <geometry><box size="0.06941 0.057 0.20745"/></geometry>
     </visual>
   </link>
 

@@ -1463,10 +1463,8 @@ mod tests {
     fn self_collisions_are_detected() {
         let s = setup("wolfgang");
         let mut world = SimWorld::new(&s.model, &WorldOptions::default()).unwrap();
-        // Arms 0.3 rad further out than the stance: nothing touches.
-        let mut q = s.stance;
-        q[Role::LShoulderRoll] -= 0.3;
-        q[Role::RShoulderRoll] += 0.3;
+        // Standing: nothing touches (the forearms hang just outside the thighs).
+        let q = s.stance;
         let base = standing_base(&mut world, &q, 0.01);
         world.set_pose(base, &q);
         let mut cmd = ServoCommand::hold_all(&q);
