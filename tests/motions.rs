@@ -139,3 +139,59 @@ fn a_side_roll_continues_with_the_motion_for_how_the_robot_lies_after_it() {
         );
     }
 }
+
+/// The front and back motions are symmetric, so the hands must move as mirror images, at any
+/// control rate. Where the arm's position leaves a joint free (a stretched arm), the orientation
+/// decides it, and a target half a turn from the current pose is a tie that numerical noise broke
+/// differently for the two arms: Wolfgang's front at 100 Hz swung one arm the long way round
+/// (hands 0.35 m from mirror images). What remains are different closest points where a target
+/// is out of reach (up to 7 cm). Not checked: Darwin's front, which does not stand up and whose
+/// arms still part at 100 Hz (0.35 m in foot_close).
+#[test]
+fn the_hands_of_the_symmetric_motions_move_as_mirror_images_at_any_control_rate() {
+    for robot in common::ROBOTS {
+        let (model, motions) = common::load(robot);
+        for motion in [Motion::Front, Motion::Back] {
+            if robot == "darwin" && motion == Motion::Front {
+                continue;
+            }
+            for rate_hz in [100u64, 200, 500] {
+                let tick_ns = 1_000_000_000 / rate_hz;
+                let mut engine = Engine::new(&model, motions.params());
+                let trunk = common::lying_orientation(motion);
+                let joints = engine.stance_joints();
+                engine.tick(&common::input(&model, 0, joints, trunk));
+                engine.command(command_for(motion)).unwrap();
+                let (mut worst_m, mut worst_phase) = (0.0_f64, "");
+                let mut t = tick_ns;
+                loop {
+                    let out = *engine.tick(&common::input(&model, t, joints, trunk));
+                    if out.state != State::StandingUp {
+                        break;
+                    }
+                    let f = model.kinematics.frames(&out.goals_rad);
+                    let (l, r) = (
+                        f.left_hand.translation.vector,
+                        f.right_hand.translation.vector,
+                    );
+                    let gap_m = (l - nalgebra::Vector3::new(r.x, -r.y, r.z)).norm();
+                    if gap_m > worst_m {
+                        (worst_m, worst_phase) = (gap_m, out.phase_name);
+                    }
+                    t += tick_ns;
+                    assert!(t < 30_000_000_000, "{robot} {motion:?} never ends");
+                }
+                println!(
+                    "{robot:9} {:6} {rate_hz:3} Hz: hands at most {:.1} mm from mirror images ({worst_phase})",
+                    motion.name(),
+                    worst_m * 1e3
+                );
+                assert!(
+                    worst_m < 0.1,
+                    "{robot} {motion:?} at {rate_hz} Hz: the hands are {:.0} mm from mirror images in {worst_phase}",
+                    worst_m * 1e3
+                );
+            }
+        }
+    }
+}

@@ -53,8 +53,9 @@ enum Cmd {
         /// front, back, left, right, rise, descend or walkready.
         #[arg(long)]
         motion: String,
-        /// Control rate, Hz.
-        #[arg(long, default_value_t = 100.0)]
+        /// Control rate, Hz (default: the daemon's and the simulator's). The arm IK tracks
+        /// from the previous tick, so the goals depend on the rate.
+        #[arg(long, default_value_t = 500.0)]
         rate_hz: f64,
     },
     /// Print a motion's parameters (value, unit, min, max) as JSON.

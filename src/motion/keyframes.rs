@@ -7,7 +7,7 @@
 //!
 //! RT contract: allocation-free, never panics; errors are `Copy` spline errors.
 
-use core::f64::consts::{FRAC_PI_2, PI};
+use core::f64::consts::{FRAC_PI_2, FRAC_PI_4, PI};
 
 use super::config::MotionParams;
 use super::plan::{Keyframe, PlanBuilder, mirror};
@@ -66,11 +66,16 @@ pub fn front(b: &mut PlanBuilder, p: &MotionParams) -> Result<(), SplineError> {
         f.trunk_x_front_m,
     );
     b.head(0.0, HEAD_MOVE_S, [0.0, f.head_tilt_rad])?;
+    // Stretched sideways, the arm's twist about itself (its shoulder pitch) is set by the
+    // orientation alone. bitbots' side pose (roll 0) is half a turn from the twist the arm
+    // arrives with from a hanging pose, a tie the two arms broke differently; rolled by π/4 it
+    // lies 3π/4 from both that twist and the rotated pose, so each arm turns the short way,
+    // through the middle of its range and not against the ±π limit.
     b.phase(
         "hands_side",
         f.time_hands_side_s,
         false,
-        key().hands(Pose6::new(0.0, l, 0.0, 0.0, 0.0, FRAC_PI_2)),
+        key().hands(Pose6::new(0.0, l, 0.0, FRAC_PI_4, 0.0, FRAC_PI_2)),
     )?;
     b.phase(
         "hands_rotate",
