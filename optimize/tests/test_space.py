@@ -48,3 +48,36 @@ def test_the_speed_guard_sees_a_jump_inside_a_long_enough_phase():
     assert tick.too_fast and tick.joint == "head_pan"
     assert tick.ratio == pytest.approx(2.0 / 0.005 / 8.0)
     assert tick.violation_s == pytest.approx(2.0 / 8.0 - 0.005)
+
+
+def test_the_speed_guard_bounds_a_move_from_rest_to_rest_across_phases():
+    from upright_optimize import guards
+    header = ["t_s", "phase", "l_elbow", "l_knee"]
+    speeds = {"l_elbow": 4.0, "l_knee": 4.0}
+    # Phase a lasts 0.2 s, phase b 0.8 s. The knee rests at the end of a (its limb has a
+    # keyframe there): 0.2 rad in a, 1 rad in b. The elbow moves 2 rad from 0 to 1 s without
+    # stopping at the end of a (its limb has no keyframe there).
+    rows = []
+    for i in range(201):
+        t = i * 0.005
+        knee = 0.2 * _rest_to_rest(t / 0.2) + _rest_to_rest((t - 0.2) / 0.8)
+        rows.append([t, "a" if t <= 0.2 else "b", 2.0 * _rest_to_rest(t), knee])
+    checks = {c.phase: c for c in guards.phase_checks(header, rows, speeds)}
+    # The knee, phase by phase: 15/8 * 0.2 / 4 = 0.094 s and 15/8 * 1 / 4 = 0.469 s.
+    assert checks["a"].joint == "l_knee" and checks["a"].min_duration_s == pytest.approx(0.094, abs=0.005)
+    assert checks["b"].joint == "l_knee" and checks["b"].min_duration_s == pytest.approx(0.469, abs=0.005)
+    # The elbow, one move over both: 15/8 * 2 / 4 = 0.94 s of the 1 s. Phase by phase, as if it
+    # rested at the end of a, its 1.88 rad in b would have needed 0.88 s of b's 0.8 s.
+    both = checks["a+b"]
+    assert both.joint == "l_elbow" and both.duration_s == pytest.approx(1.0)
+    assert both.min_duration_s == pytest.approx(0.9375, abs=0.01)
+    assert not guards.too_fast(list(checks.values()))
+    # A servo at 1.5 rad/s cannot make that move in 1 s.
+    slow = guards.too_fast(guards.phase_checks(header, rows, {"l_elbow": 1.5, "l_knee": 4.0}))
+    assert [c.phase for c in slow] == ["a+b"]
+
+
+def _rest_to_rest(u: float) -> float:
+    """The quintic from 0 to 1 with zero velocity and acceleration at both ends, u in [0, 1]."""
+    u = min(max(u, 0.0), 1.0)
+    return u ** 3 * (10 - 15 * u + 6 * u ** 2)

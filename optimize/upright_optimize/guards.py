@@ -1,21 +1,23 @@
 """Sim-to-real guards (paper VI, VII): no phase faster than the servos can move, no
 self-collisions.
 
-Minimum phase durations. The motions are rest-to-rest quintic splines (zero velocity and
-acceleration at every keyframe), whose peak speed over a phase of duration T that moves a
-joint by Δq is 15/8·|Δq|/T. A phase is therefore too short when, for some joint,
+Minimum phase durations. The motions are quintic splines that start and end at rest at their
+limb's keyframes. A joint that moves by Δq between two rests T apart needs a peak speed of at
+least 15/8·|Δq|/T (the rest-to-rest quintic), so the move is too fast when
 
-    15/8 · |Δq| / T  >  factor · ω_no_load(joint servo)
+    15/8 · |Δq| / T  >  factor · ω_no_load(joint servo).
 
-i.e. T_min(phase) = max over joints of 15/8·|Δq|/(factor·ω_no_load). Δq is taken from the
-joint goals of the sampled parameters (`upright trajectory`, 200 Hz) between the ends of
-consecutive phases, so the bound follows the actual kinematics of the trial instead of a
-guess from the parameter ranges.
+A joint rests at a phase end where its limb has a keyframe; where it has none (the hands between
+hands_front and torso_45) it moves on through the phase end, and the move spans those phases.
+Δq is the goal's total travel over the move (exact for a one-way move, the bound for one that
+turns back), taken from the joint goals of the sampled parameters (`upright trajectory` at the
+500 Hz control rate the simulator runs; the arm goals depend on the rate), so the bound follows
+the actual kinematics of the trial instead of a guess from the parameter ranges.
 
 Jumps. A goal can also move faster than its servo inside a phase that is long enough: the IK
-switching branches from one tick to the next (a shoulder turning 4.8 rad in 5 ms). The servo
-would swing at full speed the long way round. So every tick's speed |Δq|/Δt is checked against
-factor · ω_no_load too; its violation is the time the move needs at that speed minus the tick.
+switching branches from one tick to the next. The engine limits its goals to the servos'
+no-load speed, so this fires only for `factor` < 1: every tick's speed |Δq|/Δt is checked against
+factor · ω_no_load; its violation is the time the move needs at that speed minus the tick.
 
 A trial whose trajectory cannot be computed is not rejected here; the simulator judges it.
 """
@@ -25,11 +27,14 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 QUINTIC_PEAK = 15.0 / 8.0
+# A joint is at rest at a phase end when its goal moves slower than this fraction of its servo's
+# no-load speed there.
+REST_FRACTION = 0.02
 
 
 @dataclass
 class PhaseCheck:
-    phase: str
+    phase: str  # the phase, or consecutive phases joined by "+" that one move spans
     duration_s: float
     min_duration_s: float
     joint: str
@@ -39,32 +44,45 @@ class PhaseCheck:
         return self.duration_s + 1e-9 < self.min_duration_s
 
 
-def phase_checks(header: list[str], rows: list[list], speeds: dict[str, float],
-                 factor: float = 1.0) -> list[PhaseCheck]:
-    """One check per phase of a joint trajectory (header: t_s, phase, roles...)."""
-    runs: list[list] = []  # [phase, last row index]
+def _phase_ends(rows: list[list]) -> list[tuple[str, int]]:
+    """(phase, index of its last row) for each run of rows with the same phase."""
+    runs: list[tuple[str, int]] = []
     for i, r in enumerate(rows):
         if runs and runs[-1][0] == r[1]:
-            runs[-1][1] = i
+            runs[-1] = (r[1], i)
         else:
-            runs.append([r[1], i])
-    checks = []
-    start = rows[0]
-    for phase, last in runs:
-        end = rows[last]
-        T = end[0] - start[0]
-        worst, joint = 0.0, ""
-        for j in range(2, len(header)):
-            w = speeds.get(header[j])
-            if not w:
-                continue
-            need = QUINTIC_PEAK * abs(end[j] - start[j]) / (factor * w)
-            if need > worst:
-                worst, joint = need, header[j]
-        if T > 0 or worst > 0:
-            checks.append(PhaseCheck(phase, T, worst, joint))
-        start = end
-    return checks
+            runs.append((r[1], i))
+    return runs
+
+
+def _speed(rows: list[list], i: int, j: int) -> float:
+    a, b = rows[max(i - 1, 0)], rows[min(i + 1, len(rows) - 1)]
+    dt = b[0] - a[0]
+    return abs(b[j] - a[j]) / dt if dt > 0 else 0.0
+
+
+def phase_checks(header: list[str], rows: list[list], speeds: dict[str, float],
+                 factor: float = 1.0) -> list[PhaseCheck]:
+    """One check per phase, or per run of phases one move spans, of a joint trajectory
+    (header: t_s, phase, roles...): the joint needing the longest duration there."""
+    ends = _phase_ends(rows)
+    worst: dict[tuple[int, int], PhaseCheck] = {}
+    for j in range(2, len(header)):
+        w = speeds.get(header[j])
+        if not w:
+            continue
+        first, start = 0, 0
+        for k, (_, last) in enumerate(ends):
+            if k + 1 < len(ends) and _speed(rows, last, j) >= REST_FRACTION * w:
+                continue  # still moving: the move goes on into the next phase
+            travel = sum(abs(rows[i + 1][j] - rows[i][j]) for i in range(start, last))
+            need = QUINTIC_PEAK * travel / (factor * w)
+            key = (first, k)
+            if key not in worst or need > worst[key].min_duration_s:
+                name = "+".join(p for p, _ in ends[first:k + 1])
+                worst[key] = PhaseCheck(name, rows[last][0] - rows[start][0], need, header[j])
+            first, start = k + 1, last
+    return [c for _, c in sorted(worst.items()) if c.duration_s > 0 or c.min_duration_s > 0]
 
 
 def too_fast(checks: list[PhaseCheck]) -> list[PhaseCheck]:

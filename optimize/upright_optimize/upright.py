@@ -144,7 +144,7 @@ def motions_path(robot: str) -> Path:
 
 
 def joint_trajectory(binary: Path, robot: str, motion: str, values: dict[str, float],
-                     rate_hz: int = 200) -> tuple[list[str], list[list[str | float]]] | None:
+                     rate_hz: int = 500) -> tuple[list[str], list[list[str | float]]] | None:
     """Joint goals of `motion` with `values` overriding motions.toml: (header, rows of
     t_s, phase, joints...). None if the trajectory cannot be computed (the simulator will
     judge such a trial)."""
