@@ -1,6 +1,7 @@
 //! Every motion of every robot, run through the engine from the robot's measured pose: goals are
 //! finite, within joint limits and never faster than their servos' no-load speed over the whole
-//! motion; standing and seated poses are reached.
+//! motion; standing and seated poses are reached; the hands of the symmetric motions move as
+//! mirror images at any control rate.
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
 
 mod common;

@@ -35,14 +35,13 @@ def test_short_motpe_study_runs_end_to_end(tmp_path, binary):
 @pytest.mark.needs_tuned_motions
 def test_short_motpe_study_finds_a_success(tmp_path, binary):
     """Issue 6: a short MOTPE study on Wolfgang front finds a successful trial (the study starts
-    from the tuned values in robots/wolfgang/motions.toml)."""
+    from the tuned values in robots/wolfgang/motions.toml), with the default guards: no phase
+    faster than the servos, no self-collision."""
     j = tmp_path / "j.log"
-    # The speed guard is off: the reference parameters move faster than the servos' no-load
-    # speed in several phases (see README, Optimizer), so with it on no trial would count.
     p = run_cli(["--robot", "wolfgang", "--fall", "front", "--sampler", "motpe", "--objectives", "STH",
                  "--trials", "12", "--workers", "2", "--repetitions", "1", "--terrain-cm", "1",
-                 "--speed-guard", "off", "--max-self-collision-ticks", "-1", "--storage", str(j),
-                 "--study", "m", "--json", str(tmp_path / "s.json"), "--quiet"], tmp_path)
+                 "--storage", str(j), "--study", "m", "--json", str(tmp_path / "s.json"), "--quiet"],
+                tmp_path)
     summary = json.loads((tmp_path / "s.json").read_text())
     assert summary["tts"] is not None, p.stdout
 
