@@ -27,9 +27,14 @@ use crate::stabilizer::{Stabilizer, StabilizerTerms};
 
 /// Fused pitch or roll beyond which the robot counts as lying, rad (45°, as bitbots' HCM).
 pub const LYING_THRESHOLD_RAD: f64 = core::f64::consts::FRAC_PI_4;
-/// Leg IK error above which a tick counts as unreachable, m.
-pub const LEG_REACH_TOLERANCE_M: f64 = 0.002;
-/// How long the IK may stay out of reach in a running motion before the attempt is broken, s:
+/// A leg is out of reach when its IK misses the target by more than this fraction of the leg's
+/// length (the sole's distance from the base frame at the zero pose; Wolfgang 0.43 m → 0.11 m).
+/// The IK then executes its closest solution, within limits, which is what bitbots' approximate
+/// solver did too: its own real-robot back motion (rc21 values) asks for feet up to 121 mm out
+/// of reach for 0.7 s and 33 mm during the balanced squat, and it stands up in the simulator. A
+/// miss of a quarter leg means the plan is not this robot's (wrong robot file, wrong motions).
+pub const LEG_OUT_OF_REACH_FRACTION: f64 = 0.25;
+/// How long a leg may stay out of reach in a running motion before the attempt is broken, s:
 /// the simulator then ends the attempt, the daemon's watchdog raises a fault (its default). One
 /// limit for both, so that a motion that passes in simulation does not trip the daemon.
 pub const IK_UNREACHABLE_LIMIT_S: f64 = 1.0;
@@ -132,7 +137,8 @@ pub struct IkReport {
     pub leg_orientation_error_rad: f64,
     /// Larger of the two arms' position errors, m (arms are best effort: not a fault).
     pub arm_position_error_m: f64,
-    /// Whether a leg missed its target by more than [`LEG_REACH_TOLERANCE_M`].
+    /// Whether a leg missed its target by more than [`LEG_OUT_OF_REACH_FRACTION`] of its length
+    /// (or the solve was not finite).
     pub unreachable: bool,
 }
 
@@ -189,6 +195,8 @@ pub struct Engine {
     limits: JointArray<JointLimits>,
     /// Each joint's servo no-load speed, rad/s: no goal moves faster.
     no_load_speed_rad_s: JointArray<f64>,
+    /// Leg IK miss beyond which a leg is out of reach, m ([`LEG_OUT_OF_REACH_FRACTION`]).
+    leg_out_of_reach_m: f64,
     params: MotionParams,
     stabilizer: Stabilizer,
     plan: Option<MotionPlan>,
@@ -238,6 +246,14 @@ impl Engine {
             kinematics: model.kinematics,
             limits: model.limits,
             no_load_speed_rad_s: JointArray(model.servos.0.map(|s| s.no_load_speed_rad_s)),
+            leg_out_of_reach_m: LEG_OUT_OF_REACH_FRACTION
+                * model
+                    .kinematics
+                    .right_leg
+                    .forward(&[0.0; 6])
+                    .translation
+                    .vector
+                    .norm(),
             params,
             stabilizer: Stabilizer::new(&params.stabilizer),
             plan: None,
@@ -564,7 +580,8 @@ impl Engine {
         scatter(Limb::LeftArm, &la.q_rad, &mut goals);
         scatter(Limb::RightArm, &ra.q_rad, &mut goals);
         scatter(Limb::Head, &targets.head_rad, &mut goals);
-        (self.clamp(&goals), ik_report(&ll, &rl, &la, &ra))
+        let report = ik_report(&ll, &rl, &la, &ra, self.leg_out_of_reach_m);
+        (self.clamp(&goals), report)
     }
 
     fn clamp(&self, q: &JointArray<f64>) -> JointArray<f64> {
@@ -581,6 +598,7 @@ fn ik_report(
     rl: &IkSolution<6>,
     la: &IkSolution<3>,
     ra: &IkSolution<3>,
+    leg_out_of_reach_m: f64,
 ) -> IkReport {
     let leg_position_error_m = ll.position_error_m.max(rl.position_error_m);
     let arm_position_error_m = la.position_error_m.max(ra.position_error_m);
@@ -589,6 +607,6 @@ fn ik_report(
         leg_orientation_error_rad: ll.orientation_error_rad.max(rl.orientation_error_rad),
         arm_position_error_m,
         // NaN counts as unreachable.
-        unreachable: leg_position_error_m.is_nan() || leg_position_error_m > LEG_REACH_TOLERANCE_M,
+        unreachable: leg_position_error_m.is_nan() || leg_position_error_m > leg_out_of_reach_m,
     }
 }

@@ -6,9 +6,11 @@
 
 mod common;
 
+use nalgebra::UnitQuaternion;
 use upright::engine::{Command, Engine, State, Stiffness};
-use upright::joints::Role;
-use upright::motion::Motion;
+use upright::joints::{JointArray, Role};
+use upright::model::RobotModel;
+use upright::motion::{Motion, MotionConfig};
 
 const TICK_NS: u64 = 2_000_000;
 
@@ -21,16 +23,29 @@ fn command_for(m: Motion) -> Command {
     }
 }
 
+/// An engine that has seen one tick lying as `lies` says (at the stance) and been given
+/// `command`; with the trunk orientation and the joints it saw.
+fn started_engine(
+    model: &RobotModel,
+    motions: &MotionConfig,
+    lies: Motion,
+    command: Command,
+) -> (Engine, UnitQuaternion<f64>, JointArray<f64>) {
+    let mut engine = Engine::new(model, motions.params());
+    let trunk = common::lying_orientation(lies);
+    let joints = engine.stance_joints();
+    engine.tick(&common::input(model, 0, joints, trunk));
+    engine.command(command).unwrap();
+    (engine, trunk, joints)
+}
+
 #[test]
 fn every_motion_gives_finite_in_limit_goals() {
     for robot in common::ROBOTS {
         let (model, motions) = common::load(robot);
         for motion in Motion::ALL {
-            let mut engine = Engine::new(&model, motions.params());
-            let trunk = common::lying_orientation(motion);
-            let joints = engine.stance_joints();
-            engine.tick(&common::input(&model, 0, joints, trunk));
-            engine.command(command_for(motion)).unwrap();
+            let (mut engine, trunk, joints) =
+                started_engine(&model, &motions, motion, command_for(motion));
             let mut t = TICK_NS;
             let mut worst_leg = 0.0_f64;
             let mut worst_arm = 0.0_f64;
@@ -107,13 +122,12 @@ fn every_motion_gives_finite_in_limit_goals() {
 fn a_side_roll_continues_with_the_motion_for_how_the_robot_lies_after_it() {
     let (model, motions) = common::load("wolfgang");
     for (lies, expected) in [(Motion::Front, Motion::Front), (Motion::Back, Motion::Back)] {
-        let mut engine = Engine::new(&model, motions.params());
-        let joints = engine.stance_joints();
-        let trunk = common::lying_orientation(lies);
-        engine.tick(&common::input(&model, 0, joints, trunk));
-        engine
-            .command(Command::StandUp(upright::engine::Direction::Left))
-            .unwrap();
+        let (mut engine, trunk, joints) = started_engine(
+            &model,
+            &motions,
+            lies,
+            Command::StandUp(upright::engine::Direction::Left),
+        );
         let mut t = TICK_NS;
         let first = *engine.tick(&common::input(&model, t, joints, trunk));
         assert_eq!(first.motion, Some(Motion::SideLeft));
@@ -158,11 +172,8 @@ fn the_hands_of_the_symmetric_motions_move_as_mirror_images_at_any_control_rate(
             }
             for rate_hz in [100u64, 200, 500] {
                 let tick_ns = 1_000_000_000 / rate_hz;
-                let mut engine = Engine::new(&model, motions.params());
-                let trunk = common::lying_orientation(motion);
-                let joints = engine.stance_joints();
-                engine.tick(&common::input(&model, 0, joints, trunk));
-                engine.command(command_for(motion)).unwrap();
+                let (mut engine, trunk, joints) =
+                    started_engine(&model, &motions, motion, command_for(motion));
                 let (mut worst_m, mut worst_phase) = (0.0_f64, "");
                 let mut t = tick_ns;
                 loop {
@@ -193,6 +204,48 @@ fn the_hands_of_the_symmetric_motions_move_as_mirror_images_at_any_control_rate(
                     worst_m * 1e3
                 );
             }
+        }
+    }
+}
+
+/// A leg counts as out of reach (what the watchdog and the simulator's early termination act
+/// on) only when its IK misses by more than a quarter of the leg's length: a walkready pose a
+/// little too high for Wolfgang's straight legs (0.43 m) is executed as the closest pose, one
+/// far too high is not the robot's plan.
+#[test]
+fn a_leg_is_out_of_reach_only_beyond_a_quarter_of_its_length() {
+    let (model, motions) = common::load("wolfgang");
+    for (trunk_height_m, expect_out_of_reach) in [(0.39, false), (0.46, false), (0.6, true)] {
+        let mut params = motions.params();
+        params.stance.trunk_height_m = trunk_height_m;
+        let mut engine = Engine::new(&model, params);
+        let trunk = UnitQuaternion::identity();
+        let joints = engine.stance_joints();
+        engine.tick(&common::input(&model, 0, joints, trunk));
+        engine.command(Command::Walkready).unwrap();
+        let (mut t, mut worst_m, mut out_of_reach) = (TICK_NS, 0.0_f64, false);
+        loop {
+            let out = *engine.tick(&common::input(&model, t, joints, trunk));
+            worst_m = worst_m.max(out.ik.leg_position_error_m);
+            out_of_reach |= out.ik.unreachable;
+            if out.state != State::SittingDown && out.state != State::StandingUp {
+                break;
+            }
+            t += TICK_NS;
+            assert!(t < 30_000_000_000, "walkready never ends");
+        }
+        println!(
+            "trunk height {trunk_height_m} m: legs missed by {:.1} mm",
+            worst_m * 1e3
+        );
+        assert_eq!(
+            out_of_reach,
+            expect_out_of_reach,
+            "trunk height {trunk_height_m} m: legs missed by {:.1} mm",
+            worst_m * 1e3
+        );
+        if trunk_height_m > 0.45 {
+            assert!(worst_m > 0.01, "the pose must be out of the legs' reach");
         }
     }
 }

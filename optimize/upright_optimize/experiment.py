@@ -52,6 +52,7 @@ def parser() -> argparse.ArgumentParser:
     p.add_argument("--workers", type=int, default=None, help="workers (default one per core)")
     p.add_argument("--speed-guard", default="fail", choices=("fail", "reject", "off"))
     p.add_argument("--max-self-collision-ticks", type=int, default=0)
+    p.add_argument("--no-early-termination", action="store_true", help="run hopeless attempts to the end")
     p.add_argument("--out", type=Path, default=Path("experiment-results"), help="output directory")
     p.add_argument("--storage", default=None, help="storage (default OUT/studies.journal)")
     p.add_argument("--upright-bin", default=None)
@@ -93,6 +94,7 @@ def run(argv: list[str] | None = None) -> dict:
                         cfg = Config(binary=binary, robot=robot, fall=fall, sampler=sampler, objectives=objs,
                                      trials=trials, workers=workers, repetitions=reps, terrain_cm=terrain,
                                      seed_base=1_000_000 * r, sampler_seed=r, speed_guard=a.speed_guard,
+                                     early_termination=not a.no_early_termination,
                                      max_self_collision_ticks=None if a.max_self_collision_ticks < 0 else a.max_self_collision_ticks,
                                      # From scratch, as in the paper: enqueueing the tuned
                                      # motions.toml values as trial 0 would make TTS 1.
@@ -111,7 +113,7 @@ def run(argv: list[str] | None = None) -> dict:
                     plot_runs(studies, a.out / f"history-{robot}-{fall}-{sampler}-{objs}.png", objs)
     wall = time.monotonic() - t_start
     write_table(rows, a.out, wall, {"runs": runs, "trials": trials, "repetitions": reps, "terrain_cm": terrain,
-                                    "workers": workers})
+                                    "workers": workers, "early_termination": not a.no_early_termination})
     return {"rows": rows, "wall_time_s": wall}
 
 
@@ -145,7 +147,8 @@ def _f(x, fmt):
 
 def write_table(rows, out: Path, wall: float, size: dict) -> None:
     lines = [f"Runs {size['runs']} x {size['trials']} trials x {size['repetitions']} repetitions, terrain "
-             f"{size['terrain_cm']} cm, {size['workers']} workers; wall time {wall / 60:.1f} min.", "",
+             f"{size['terrain_cm']} cm, {size['workers']} workers, early termination "
+             f"{'on' if size['early_termination'] else 'off'}; wall time {wall / 60:.1f} min.", "",
              "| robot | fall | sampler | objectives | mean TTS (runs with a success) | mean best time s (runs all standing) | paper TTS / time |",
              "|---|---|---|---|---|---|---|"]
     for r in rows:

@@ -396,6 +396,10 @@ struct SimArgs {
     /// IMU noise, command latency.
     #[arg(long)]
     randomize: bool,
+    /// Run the attempt to its end (10 s, or standing confirmed) instead of ending hopeless
+    /// attempts early (fell back, head too low, IK out of reach, not upright).
+    #[arg(long)]
+    no_early_termination: bool,
     /// Print one JSON object instead of the summary.
     #[arg(long)]
     json: bool,
@@ -415,7 +419,13 @@ fn sim(a: &SimArgs) -> Result<(), String> {
         .transpose()
         .map_err(|e| format!("--{}", e.replace('_', "-")))?;
     let (model, motions) = load(&a.robot)?;
-    let opts = eval::scenario_options(fall, a.seed, terrain_cm, a.randomize, true);
+    let opts = eval::scenario_options(
+        fall,
+        a.seed,
+        terrain_cm,
+        a.randomize,
+        !a.no_early_termination,
+    );
     let mut trace = Vec::new();
     let want_trace = a.plot.is_some() || a.csv.is_some();
     let start = Instant::now();
@@ -453,6 +463,7 @@ fn sim(a: &SimArgs) -> Result<(), String> {
         m.insert("fall".into(), fall.name().into());
         m.insert("seed".into(), a.seed.into());
         m.insert("randomize".into(), a.randomize.into());
+        m.insert("early_termination".into(), (!a.no_early_termination).into());
         m.insert("terrain_cm".into(), serde_json::json!(terrain_cm_used));
         m.extend(eval::outcome_json(&outcome));
         m.insert("wall_time_s".into(), serde_json::json!(wall_time_s));
@@ -485,6 +496,11 @@ fn sim(a: &SimArgs) -> Result<(), String> {
         println!(
             "  min |fused pitch| {:.1} deg, max head height {:.3} m, self-collision ticks {}",
             o.min_abs_fused_pitch_deg, o.max_head_height_m, o.self_collision_ticks
+        );
+        println!(
+            "  largest leg IK miss {:.1} mm, longest out of reach {:.2} s",
+            1e3 * o.max_leg_ik_error_m,
+            o.longest_ik_unreachable_s
         );
         println!(
             "  simulated {:.2} s in {wall_time_s:.2} s wall time ({ratio:.1}x real time)",

@@ -2,8 +2,9 @@
 //!
 //! Checked every tick, each a bit of [`crate::ipc::fault`]: stale IMU or joint data (older than
 //! [`WatchdogLimits::stale_s`], or never received within [`WatchdogLimits::startup_s`]), NaN or
-//! infinite sensor values, a streak of loop overruns, the IK out of reach for too long during a
-//! motion, a leg joint not following its goal (stalled, blocked, or a frozen encoder: the
+//! infinite sensor values, a streak of loop overruns, a leg out of reach for too long during a
+//! motion ([`crate::engine::IkReport::unreachable`]: more than a quarter of its length from its
+//! target), a leg joint not following its goal (stalled, blocked, or a frozen encoder: the
 //! measured angle stays more than [`WatchdogLimits::tracking_error_rad`] from the goal for
 //! [`WatchdogLimits::tracking_s`] while the servos are stiff), and a failed backend. What to do
 //! about a fault is the supervisor's business; the watchdog only reports.

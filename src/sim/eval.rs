@@ -27,7 +27,8 @@
 //!
 //! A result: `{"id", "ok": true, "robot", "fall", "repetitions": [{"seed", "success",
 //! "time_to_stand_s", "objectives": {"s", "t", "p", "h"}, "reason", "motion",
-//! "self_collision_ticks", "min_abs_fused_pitch_deg", "max_head_height_m", "sim_time_s",
+//! "self_collision_ticks", "min_abs_fused_pitch_deg", "max_head_height_m",
+//! "max_leg_ik_error_m", "longest_ik_unreachable_s", "sim_time_s",
 //! "wall_time_s"}, …], "mean": {"s", "t", "p", "h"}, "success_rate", "wall_time_s"}`, or
 //! `{"id", "ok": false, "error": "…"}` with a message naming the field and value.
 //!
@@ -182,7 +183,8 @@ pub fn scenario_options(
 
 /// The outcome of one attempt as JSON (`success`, `time_to_stand_s`, `objectives`, `reason`,
 /// `motion`, `self_collision_ticks`, `min_abs_fused_pitch_deg`, `max_head_height_m`,
-/// `sim_time_s`). Non-finite numbers become `null`.
+/// `max_leg_ik_error_m`, `longest_ik_unreachable_s`, `sim_time_s`). Non-finite numbers become
+/// `null`.
 pub fn outcome_json(o: &Outcome) -> Map<String, Value> {
     let mut m = Map::new();
     m.insert("success".into(), json!(o.success));
@@ -204,6 +206,11 @@ pub fn outcome_json(o: &Outcome) -> Map<String, Value> {
         json!(o.min_abs_fused_pitch_deg),
     );
     m.insert("max_head_height_m".into(), json!(o.max_head_height_m));
+    m.insert("max_leg_ik_error_m".into(), json!(o.max_leg_ik_error_m));
+    m.insert(
+        "longest_ik_unreachable_s".into(),
+        json!(o.longest_ik_unreachable_s),
+    );
     m.insert("sim_time_s".into(), json!(o.sim_time_s));
     m
 }
@@ -233,6 +240,7 @@ pub fn write_csv<W: Write>(trace: &[TraceRow], w: &mut W) -> io::Result<()> {
         "head_height_m",
         "stabilizer_pitch_rad",
         "stabilizer_roll_rad",
+        "leg_ik_error_m",
     ]
     .iter()
     .map(|s| (*s).to_owned())
@@ -257,7 +265,7 @@ pub fn write_csv<W: Write>(trace: &[TraceRow], w: &mut W) -> io::Result<()> {
     for r in trace {
         write!(
             w,
-            "{},{},{},{},{},{},{},{},{},{},{}",
+            "{},{},{},{},{},{},{},{},{},{},{},{}",
             r.t_s,
             r.phase,
             state_name(r.state),
@@ -267,6 +275,7 @@ pub fn write_csv<W: Write>(trace: &[TraceRow], w: &mut W) -> io::Result<()> {
             r.head_height_m,
             r.stabilizer_pitch_rad,
             r.stabilizer_roll_rad,
+            r.leg_ik_error_m,
             pose(&r.r_sole_target),
             pose(&r.r_hand_target),
         )?;

@@ -4,7 +4,8 @@
 //! settle it for [`ScenarioOptions::settle_s`], then runs the same [`Engine`] as the daemon at the
 //! control rate with `StandUp(Auto)`: the engine picks the motion from the IMU. It ends when the
 //! robot has stood still long enough to be judged, after 10 s, or early when the attempt is
-//! hopeless (it fell back, the head stayed too low, the IK was out of reach too long).
+//! hopeless (it fell back, the head stayed too low, a leg was out of reach too long: more than a
+//! quarter of its length from its target, [`crate::engine::LEG_OUT_OF_REACH_FRACTION`]).
 //!
 //! Success: trunk upright (|fused pitch|, |fused roll| < 20°), base at least 0.8 × the stance
 //! trunk height above the ground, only the soles touching, and angular velocity below
@@ -267,6 +268,10 @@ pub struct Outcome {
     pub min_abs_fused_pitch_deg: f64,
     /// Maximal head height, m.
     pub max_head_height_m: f64,
+    /// Largest leg IK position error after the command, m.
+    pub max_leg_ik_error_m: f64,
+    /// Longest stretch with a leg out of reach ([`crate::engine::IkReport::unreachable`]), s.
+    pub longest_ik_unreachable_s: f64,
 }
 
 /// One control tick of an attempt, for plots and CSV.
@@ -298,6 +303,8 @@ pub struct TraceRow {
     pub stabilizer_pitch_rad: f64,
     /// Stabilizer roll correction, rad.
     pub stabilizer_roll_rad: f64,
+    /// Larger of the two legs' IK position errors, m.
+    pub leg_ik_error_m: f64,
 }
 
 /// Runs one attempt. `trace`, if given, receives one row per control tick after the command.
@@ -372,6 +379,7 @@ pub fn run(
                     .map_or_else(Pose6::default, |t| Pose6::from_isometry(&t.r_hand)),
                 stabilizer_pitch_rad: out.stabilizer.pitch.total,
                 stabilizer_roll_rad: out.stabilizer.roll.total,
+                leg_ik_error_m: out.ik.leg_position_error_m,
             });
         }
         let plan_end = engine.plan().map_or(0.0, |p| p.duration_s());
@@ -403,6 +411,8 @@ struct Measure {
     /// Start of the current stretch of angular velocity below the threshold, s.
     calm_since: f64,
     unreachable_since: Option<f64>,
+    longest_unreachable_s: f64,
+    max_leg_ik_error_m: f64,
     has_risen: bool,
 }
 
@@ -416,6 +426,8 @@ impl Measure {
             still_since: None,
             calm_since: 0.0,
             unreachable_since: None,
+            longest_unreachable_s: 0.0,
+            max_leg_ik_error_m: 0.0,
             has_risen: false,
         }
     }
@@ -453,6 +465,15 @@ impl Measure {
             self.unreachable_since.or(Some(t_s))
         } else {
             None
+        };
+        if let Some(since) = self.unreachable_since {
+            self.longest_unreachable_s = self.longest_unreachable_s.max(t_s - since);
+        }
+        // NaN (a failed solve) counts as the largest miss.
+        self.max_leg_ik_error_m = if out.ik.leg_position_error_m.is_nan() {
+            f64::INFINITY
+        } else {
+            self.max_leg_ik_error_m.max(out.ik.leg_position_error_m)
         };
         Sample {
             trunk,
@@ -533,6 +554,8 @@ impl Measure {
             self_collision_ticks: self.self_collision_ticks,
             min_abs_fused_pitch_deg,
             max_head_height_m: self.max_head_m,
+            max_leg_ik_error_m: self.max_leg_ik_error_m,
+            longest_ik_unreachable_s: self.longest_unreachable_s,
         }
     }
 }
