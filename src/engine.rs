@@ -38,6 +38,8 @@ pub const LEG_OUT_OF_REACH_FRACTION: f64 = 0.25;
 /// the simulator then ends the attempt, the daemon's watchdog raises a fault (its default). One
 /// limit for both, so that a motion that passes in simulation does not trip the daemon.
 pub const IK_UNREACHABLE_LIMIT_S: f64 = 1.0;
+/// Rolls a side stand-up may add when the robot still lies on a side after a roll.
+pub const EXTRA_SIDE_ROLLS: u8 = 2;
 
 /// Measurements for one tick.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -210,6 +212,8 @@ pub struct Engine {
     time_scale: f64,
     /// The time scale of the running plan (fixed when it started).
     plan_time_scale: f64,
+    /// Rolls the running side stand-up may still add ([`EXTRA_SIDE_ROLLS`]).
+    side_rolls_left: u8,
     out: Output,
 }
 
@@ -264,6 +268,7 @@ impl Engine {
             previous_goals: model.clamp(&zero),
             time_scale: 1.0,
             plan_time_scale: 1.0,
+            side_rolls_left: EXTRA_SIDE_ROLLS,
             out: Output {
                 goals_rad: model.clamp(&zero),
                 stiffness: Stiffness::Full,
@@ -375,6 +380,9 @@ impl Engine {
                     return Err(Rejection::NoMeasurement);
                 }
             }
+        }
+        if matches!(cmd, Command::StandUp(_)) {
+            self.side_rolls_left = EXTRA_SIDE_ROLLS;
         }
         self.pending = Some(cmd);
         Ok(())
@@ -540,11 +548,16 @@ impl Engine {
     }
 
     /// A side motion is only the roll: the stand-up goes on with the motion for the way the
-    /// robot lies now (front, or back when it lies on its back or still on a side), planned
-    /// from the measured joints at the same time scale.
+    /// robot lies now, planned from the measured joints at the same time scale: front or back,
+    /// another roll while it still lies on a side (at most [`EXTRA_SIDE_ROLLS`] more), then the
+    /// back motion.
     fn after_roll(&mut self, input: &Input) {
         let next = match self.out.lying {
             Some(Direction::Front) => Direction::Front,
+            Some(side @ (Direction::Left | Direction::Right)) if self.side_rolls_left > 0 => {
+                self.side_rolls_left -= 1;
+                side
+            }
             _ => Direction::Back,
         };
         self.apply(Command::StandUp(next), input);

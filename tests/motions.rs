@@ -50,7 +50,8 @@ fn every_motion_gives_finite_in_limit_goals() {
             let mut worst_leg = 0.0_f64;
             let mut worst_arm = 0.0_f64;
             let mut worst_phase = "";
-            // A side roll goes on with the back motion here (the trunk still reads a side).
+            // A side roll goes on with two more rolls and then the back motion here (the trunk
+            // still reads a side).
             let side = matches!(motion, Motion::SideLeft | Motion::SideRight);
             let mut rolled = false;
             let mut previous = joints;
@@ -152,6 +153,43 @@ fn a_side_roll_continues_with_the_motion_for_how_the_robot_lies_after_it() {
             (at - roll_s).abs() < 0.01,
             "switched at {at} s, roll lasts {roll_s} s"
         );
+    }
+}
+
+/// A roll that leaves the robot on its side is followed by another roll, at most
+/// `EXTRA_SIDE_ROLLS` more, and then by the back motion; a new stand-up command allows the extra
+/// rolls again.
+#[test]
+fn a_robot_still_on_its_side_after_a_roll_rolls_again_then_runs_the_back_motion() {
+    let (model, motions) = common::load("wolfgang");
+    let side = Motion::SideRight;
+    let stand_up = Command::StandUp(upright::engine::Direction::Auto);
+    let (mut engine, trunk, joints) = started_engine(&model, &motions, side, stand_up);
+    let expected: Vec<Option<Motion>> = std::iter::repeat_n(
+        Some(side),
+        1 + usize::from(upright::engine::EXTRA_SIDE_ROLLS),
+    )
+    .chain([Some(Motion::Back)])
+    .collect();
+    let mut t = 0;
+    for attempt in 0..2 {
+        if attempt > 0 {
+            engine.command(stand_up).unwrap();
+        }
+        // Each plan that starts, in order (a new plan starts at motion time 0).
+        let mut motions_run = Vec::new();
+        loop {
+            t += TICK_NS;
+            let out = *engine.tick(&common::input(&model, t, joints, trunk));
+            if out.state != State::StandingUp {
+                break;
+            }
+            if out.motion_time_s < 0.001 || motions_run.last() != Some(&out.motion) {
+                motions_run.push(out.motion);
+            }
+            assert!(t < 120_000_000_000, "the stand-up never ends");
+        }
+        assert_eq!(motions_run, expected, "attempt {attempt}");
     }
 }
 
