@@ -497,6 +497,12 @@ fn sim(a: &SimArgs) -> Result<(), String> {
             "  min |fused pitch| {:.1} deg, max head height {:.3} m, self-collision ticks {}",
             o.min_abs_fused_pitch_deg, o.max_head_height_m, o.self_collision_ticks
         );
+        if !o.self_collision_bodies.is_empty() {
+            println!(
+                "  bodies that touched each other: {}",
+                o.self_collision_bodies.join(", ")
+            );
+        }
         println!(
             "  largest leg IK miss {:.1} mm, longest out of reach {:.2} s",
             1e3 * o.max_leg_ik_error_m,

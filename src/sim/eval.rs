@@ -27,7 +27,7 @@
 //!
 //! A result: `{"id", "ok": true, "robot", "fall", "repetitions": [{"seed", "success",
 //! "time_to_stand_s", "objectives": {"s", "t", "p", "h"}, "reason", "motion",
-//! "self_collision_ticks", "min_abs_fused_pitch_deg", "max_head_height_m",
+//! "self_collision_ticks", "self_collision_bodies", "min_abs_fused_pitch_deg", "max_head_height_m",
 //! "max_leg_ik_error_m", "longest_ik_unreachable_s", "sim_time_s",
 //! "wall_time_s"}, …], "mean": {"s", "t", "p", "h"}, "success_rate", "wall_time_s"}`, or
 //! `{"id", "ok": false, "error": "…"}` with a message naming the field and value.
@@ -182,7 +182,7 @@ pub fn scenario_options(
 }
 
 /// The outcome of one attempt as JSON (`success`, `time_to_stand_s`, `objectives`, `reason`,
-/// `motion`, `self_collision_ticks`, `min_abs_fused_pitch_deg`, `max_head_height_m`,
+/// `motion`, `self_collision_ticks`, `self_collision_bodies`, `min_abs_fused_pitch_deg`, `max_head_height_m`,
 /// `max_leg_ik_error_m`, `longest_ik_unreachable_s`, `sim_time_s`). Non-finite numbers become
 /// `null`.
 pub fn outcome_json(o: &Outcome) -> Map<String, Value> {
@@ -201,6 +201,10 @@ pub fn outcome_json(o: &Outcome) -> Map<String, Value> {
     m.insert("reason".into(), json!(o.reason.name()));
     m.insert("motion".into(), json!(o.motion.map(|m| m.name())));
     m.insert("self_collision_ticks".into(), json!(o.self_collision_ticks));
+    m.insert(
+        "self_collision_bodies".into(),
+        json!(o.self_collision_bodies),
+    );
     m.insert(
         "min_abs_fused_pitch_deg".into(),
         json!(o.min_abs_fused_pitch_deg),

@@ -248,7 +248,7 @@ impl Reason {
 }
 
 /// The result of one attempt.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct Outcome {
     /// Whether the robot stood up.
     pub success: bool,
@@ -264,6 +264,8 @@ pub struct Outcome {
     pub motion: Option<Motion>,
     /// Control ticks with a self-collision.
     pub self_collision_ticks: u32,
+    /// Names of the bodies that touched each other at some tick (sorted by body index).
+    pub self_collision_bodies: Vec<String>,
     /// Minimal |fused pitch| after the command, deg.
     pub min_abs_fused_pitch_deg: f64,
     /// Maximal head height, m.
@@ -343,7 +345,7 @@ pub fn run(
     engine.tick(&input(&world, start_ns));
     let mut m = Measure::new(params);
     if engine.command(Command::StandUp(Direction::Auto)).is_err() {
-        return Ok(m.finish(Reason::Rejected, world.time_s(), None, 0.0));
+        return Ok(m.finish(Reason::Rejected, &world, None, 0.0));
     }
     let max_ticks = (MAX_ATTEMPT_S * opts.control_rate_hz).round() as u64;
     let mut pushes = opts.pushes.clone();
@@ -384,11 +386,11 @@ pub fn run(
         }
         let plan_end = engine.plan().map_or(0.0, |p| p.duration_s());
         if let Some(reason) = m.verdict(t_s, &out, plan_end, opts.early_termination) {
-            return Ok(m.finish(reason, world.time_s(), out.motion, t_s));
+            return Ok(m.finish(reason, &world, out.motion, t_s));
         }
     }
     let motion = engine.output().motion;
-    Ok(m.finish(Reason::Timeout, world.time_s(), motion, MAX_ATTEMPT_S))
+    Ok(m.finish(Reason::Timeout, &world, motion, MAX_ATTEMPT_S))
 }
 
 /// What one tick showed.
@@ -406,6 +408,8 @@ struct Measure {
     min_abs_pitch_rad: f64,
     max_head_m: f64,
     self_collision_ticks: u32,
+    /// Bodies in a self-collision at some tick, one bit per body index.
+    self_collision_mask: u32,
     /// Start of the current still-and-upright stretch, s.
     still_since: Option<f64>,
     /// Start of the current stretch of angular velocity below the threshold, s.
@@ -423,6 +427,7 @@ impl Measure {
             min_abs_pitch_rad: f64::INFINITY,
             max_head_m: 0.0,
             self_collision_ticks: 0,
+            self_collision_mask: 0,
             still_since: None,
             calm_since: 0.0,
             unreachable_since: None,
@@ -441,6 +446,7 @@ impl Measure {
         let contacts = world.contacts();
         if contacts.self_collision {
             self.self_collision_ticks += 1;
+            self.self_collision_mask |= contacts.self_collision_mask;
         }
         self.min_abs_pitch_rad = self.min_abs_pitch_rad.min(trunk.pitch_rad.abs());
         self.max_head_m = self.max_head_m.max(head_height_m);
@@ -524,10 +530,15 @@ impl Measure {
     fn finish(
         &self,
         reason: Reason,
-        sim_time_s: f64,
+        world: &SimWorld,
         motion: Option<Motion>,
         t_end_s: f64,
     ) -> Outcome {
+        let sim_time_s = world.time_s();
+        let self_collision_bodies = (0..world.body_count().min(32))
+            .filter(|i| self.self_collision_mask & (1 << i) != 0)
+            .filter_map(|i| world.body_name(i).map(str::to_owned))
+            .collect();
         let success = reason == Reason::Stood;
         let time_to_stand_s = if success {
             self.calm_since.min(MAX_ATTEMPT_S)
@@ -552,6 +563,7 @@ impl Measure {
             sim_time_s,
             motion,
             self_collision_ticks: self.self_collision_ticks,
+            self_collision_bodies,
             min_abs_fused_pitch_deg,
             max_head_height_m: self.max_head_m,
             max_leg_ik_error_m: self.max_leg_ik_error_m,
