@@ -17,7 +17,7 @@ use nalgebra::{Isometry3, Point3, Vector3};
 
 use super::chain::{Chain, ChainState};
 use super::leg::wrap_near;
-use super::refine::{Objective, PoseGoal, refine};
+use super::refine::{Objective, PoseGoal, refine, refine_from};
 use super::subproblems::{line_meeting, rotation_for_distance, two_axis_rotation};
 use super::{IkSolution, REACH_TOLERANCE, REFINE_TOLERANCE, TRACKING_STEPS};
 
@@ -130,26 +130,25 @@ impl ArmIk {
         if !target.translation.vector.iter().all(|v| v.is_finite()) {
             return IkSolution::unreachable(self.chain.clamp(reference));
         }
-        let turned = self.orientation_step(reference, target);
-        self.position_step(turned, target, TRACKING_STEPS)
+        let (q, state) = self.orientation_step(reference, target);
+        self.position_step_from(q, state, target, TRACKING_STEPS)
     }
 
     /// One Gauss-Newton step from `q` on the hand position and the orientation weighted by
     /// [`ORIENTATION_WEIGHT_M`]: off a singularity it hardly moves the arm, where the position
-    /// leaves a joint free it sets that joint.
-    fn orientation_step(&self, q: &[f64; 3], target: &Isometry3<f64>) -> [f64; 3] {
-        refine(
+    /// leaves a joint free it sets that joint. Returns the joint angles and their chain state.
+    fn orientation_step(&self, q: &[f64; 3], target: &Isometry3<f64>) -> ([f64; 3], ChainState<3>) {
+        let refined = refine(
             &self.chain,
             *q,
             REFINE_TOLERANCE,
             1,
             &PoseGoal {
-                chain: &self.chain,
                 target,
                 orientation_weight_m: ORIENTATION_WEIGHT_M,
             },
-        )
-        .q
+        );
+        (refined.q, refined.state)
     }
 
     /// `placed` turned towards the target orientation where that costs no position: orientation
@@ -157,8 +156,8 @@ impl ArmIk {
     fn oriented(&self, placed: IkSolution<3>, target: &Isometry3<f64>) -> IkSolution<3> {
         let mut out = placed;
         for _ in 0..ORIENTATION_PASSES {
-            let turned = self.orientation_step(&out.q_rad, target);
-            let sol = self.position_step(turned, target, TRACKING_STEPS);
+            let (q, state) = self.orientation_step(&out.q_rad, target);
+            let sol = self.position_step_from(q, state, target, TRACKING_STEPS);
             if sol.position_error_m > out.position_error_m + REACH_TOLERANCE {
                 break;
             }
@@ -174,13 +173,25 @@ impl ArmIk {
         target: &Isometry3<f64>,
         steps: usize,
     ) -> IkSolution<3> {
-        let refined = refine(
+        let q = self.chain.clamp(&seed);
+        self.position_step_from(q, self.chain.state(&q), target, steps)
+    }
+
+    /// [`ArmIk::position_step`] from joint angles within limits and their chain state.
+    fn position_step_from(
+        &self,
+        q: [f64; 3],
+        state: ChainState<3>,
+        target: &Isometry3<f64>,
+        steps: usize,
+    ) -> IkSolution<3> {
+        let refined = refine_from(
             &self.chain,
-            seed,
+            q,
+            state,
             REFINE_TOLERANCE,
             steps,
             &HandGoal {
-                chain: &self.chain,
                 goal: target.translation.vector,
             },
         );
@@ -284,16 +295,14 @@ fn dist(a: &[f64; 3], b: &[f64; 3]) -> f64 {
 }
 
 /// The arm's refinement objective: hand position error only.
-struct HandGoal<'a> {
-    chain: &'a Chain<3>,
+struct HandGoal {
     goal: Vector3<f64>,
 }
 
-impl Objective<3, 3> for HandGoal<'_> {
-    fn residual(&self, q: &[f64; 3]) -> ([f64; 3], ChainState<3>) {
-        let st = self.chain.state(q);
+impl Objective<3, 3> for HandGoal {
+    fn residual(&self, st: &ChainState<3>) -> [f64; 3] {
         let d = self.goal - st.tip.translation.vector;
-        ([d.x, d.y, d.z], st)
+        [d.x, d.y, d.z]
     }
 
     fn jacobian(&self, st: &ChainState<3>) -> [[f64; 3]; 3] {

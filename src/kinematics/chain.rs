@@ -5,9 +5,11 @@
 //! (origins, rpy and fixed joints are folded in at load time), so the solvers need no per-robot
 //! constants. Units: m, rad.
 //!
-//! Forward kinematics is one pass of quaternion products, and [`Chain::state`] adds each joint's
-//! current axis and point (for Jacobians) in the same pass. [`rotation_error`] is the rotation
-//! vector computed from the half-angle sine, accurate to rounding for small errors.
+//! Forward kinematics is one pass of quaternion products: each joint's current point is the
+//! previous one plus the accumulated rotation of their offset at q = 0 (one quaternion product
+//! and one quaternion–vector product per joint). [`Chain::state`] adds each joint's current axis
+//! (for Jacobians) in the same pass. [`rotation_error`] is the rotation vector computed from the
+//! half-angle sine, accurate to rounding for small errors.
 //!
 //! RT contract: fixed-size, `Copy`, allocation-free, never panics.
 
@@ -32,20 +34,6 @@ impl Screw {
         let rotation = UnitQuaternion::from_axis_angle(&Unit::new_unchecked(self.axis), angle_rad);
         let translation = self.point - rotation * self.point;
         Isometry3::from_parts(Translation3::from(translation), rotation)
-    }
-
-    /// The product `T · motion(angle_rad)` for `T = (rotation, ·)` whose image of this joint's
-    /// point is `point` (the joint's moved point fixes the translation, which saves a product).
-    fn compose(
-        &self,
-        rotation: &UnitQuaternion<f64>,
-        point: &Vector3<f64>,
-        angle_rad: f64,
-    ) -> (UnitQuaternion<f64>, Vector3<f64>) {
-        let rotation =
-            rotation * UnitQuaternion::from_axis_angle(&Unit::new_unchecked(self.axis), angle_rad);
-        let translation = point - rotation * self.point;
-        (rotation, translation)
     }
 
     /// `angle_rad` limited to this joint's range (never panics; a NaN angle becomes the
@@ -91,37 +79,53 @@ impl<const N: usize> Chain<N> {
     /// Tip frame in the base frame for joint angles `q_rad`.
     pub fn forward(&self, q_rad: &[f64; N]) -> Isometry3<f64> {
         let mut rotation = UnitQuaternion::identity();
-        let mut translation = Vector3::zeros();
-        for (screw, &q) in self.screws.iter().zip(q_rad) {
-            let point = rotation * screw.point + translation;
-            (rotation, translation) = screw.compose(&rotation, &point, q);
+        let mut point = self
+            .screws
+            .first()
+            .map_or(self.home.translation.vector, |s| s.point);
+        for (i, (screw, &q)) in self.screws.iter().zip(q_rad).enumerate() {
+            rotation *= joint_rotation(screw, q);
+            point += rotation * (self.next_point(i) - screw.point);
         }
-        tip(&rotation, &translation, &self.home)
+        Isometry3::from_parts(Translation3::from(point), rotation * self.home.rotation)
     }
 
     /// Tip frame plus every joint's current axis and a point on it, for the Jacobian: one pass,
     /// costing one quaternion–vector product per joint more than [`Chain::forward`].
     pub fn state(&self, q_rad: &[f64; N]) -> ChainState<N> {
         let mut rotation = UnitQuaternion::identity();
-        let mut translation = Vector3::zeros();
+        let mut point = self
+            .screws
+            .first()
+            .map_or(self.home.translation.vector, |s| s.point);
         let mut axes = [Vector3::zeros(); N];
         let mut points = [Vector3::zeros(); N];
-        for (((screw, &q), axis), point) in self
+        for (i, (((screw, &q), axis), current)) in self
             .screws
             .iter()
             .zip(q_rad)
             .zip(&mut axes)
             .zip(&mut points)
+            .enumerate()
         {
             *axis = rotation * screw.axis;
-            *point = rotation * screw.point + translation;
-            (rotation, translation) = screw.compose(&rotation, point, q);
+            *current = point;
+            rotation *= joint_rotation(screw, q);
+            point += rotation * (self.next_point(i) - screw.point);
         }
         ChainState {
-            tip: tip(&rotation, &translation, &self.home),
+            tip: Isometry3::from_parts(Translation3::from(point), rotation * self.home.rotation),
             axes,
             points,
         }
+    }
+
+    /// The point after joint `i` at q = 0: the next joint's point, or the tip's origin after
+    /// the last joint.
+    fn next_point(&self, i: usize) -> Vector3<f64> {
+        self.screws
+            .get(i + 1)
+            .map_or(self.home.translation.vector, |s| s.point)
     }
 
     /// `q_rad` limited to every joint's range.
@@ -143,16 +147,9 @@ impl<const N: usize> Chain<N> {
     }
 }
 
-/// The tip frame `(rotation, translation) · home`.
-fn tip(
-    rotation: &UnitQuaternion<f64>,
-    translation: &Vector3<f64>,
-    home: &Isometry3<f64>,
-) -> Isometry3<f64> {
-    Isometry3::from_parts(
-        Translation3::from(rotation * home.translation.vector + translation),
-        rotation * home.rotation,
-    )
+/// The rotation of joint `screw` by `angle_rad` about its axis (through the origin).
+fn joint_rotation(screw: &Screw, angle_rad: f64) -> UnitQuaternion<f64> {
+    UnitQuaternion::from_axis_angle(&Unit::new_unchecked(screw.axis), angle_rad)
 }
 
 /// Below this sine of half the angle, [`rotation_error`] uses a series instead of `atan2`.

@@ -107,6 +107,11 @@ pub struct LegIk {
     /// Hip roll axis, hip centre (from a point on the yaw axis) and pitch axis at q = 0, each
     /// split for rotation about the yaw axis a (Rodrigues): `[a (a·v), v − a (a·v), a × v]`.
     yawed: [[Vector3<f64>; 3]; 3],
+    /// The sole frame at q = 0, inverted: `target · home⁻¹` is the product of the joint motions.
+    home_inverse: Isometry3<f64>,
+    /// Unit vector across the hip pitch and roll axes at q = 0, whose turn about the pitch axis
+    /// gives the hip pitch.
+    pitch_probe: Vector3<f64>,
 }
 
 impl LegIk {
@@ -161,6 +166,8 @@ impl LegIk {
             reach_m,
             pitch_invariants,
             yawed,
+            home_inverse: chain.home.inverse(),
+            pitch_probe: s[2].axis.cross(&s[1].axis).normalize(),
         })
     }
 
@@ -199,7 +206,6 @@ impl LegIk {
             return IkSolution::unreachable(self.chain.clamp(&[0.0; 6]));
         }
         let goal = PoseGoal {
-            chain: &self.chain,
             target,
             orientation_weight_m: 1.0,
         };
@@ -228,7 +234,7 @@ impl LegIk {
             }
             // A target the knee cannot span is out of reach on every branch: the closest point
             // near the previous goals is the answer, without a closed-form search.
-            let g = target * self.chain.home.inverse();
+            let g = target * self.home_inverse;
             let ankle = g.transform_point(&Point3::from(self.ankle_center)).coords;
             let d = (ankle - self.hip_center).norm();
             if d < self.reach_m.0 || d > self.reach_m.1 {
@@ -277,7 +283,7 @@ impl LegIk {
     ) -> [f64; 6] {
         let s = &self.chain.screws;
         // g = e1·…·e6 with g = target · home⁻¹ (product-of-exponentials form).
-        let g = target * self.chain.home.inverse();
+        let g = target * self.home_inverse;
         let ankle_target = g.transform_point(&Point3::from(self.ankle_center)).coords;
         let pass = |yaw: f64, branch: Option<Branch>| {
             let hip = s[0]
@@ -388,7 +394,7 @@ impl LegIk {
             UnitQuaternion::from_axis_angle(&Unit::new_unchecked(s[i].axis), angle)
         };
         let x = g.inverse_transform_point(&Point3::from(*hip)).coords - a;
-        let probe = s[2].axis.cross(&s[1].axis).normalize();
+        let probe = self.pitch_probe;
         let cost = |q: &[f64; 6]| {
             1e3 * self.chain.violation(q)
                 + q.iter()
@@ -412,6 +418,7 @@ impl LegIk {
                 .coords
                 - a;
             let ankle = two_axis_rotation(&s[4].axis, &s[5].axis, &x, &y);
+            let knee_rot = rot(3, knee_angle);
             let ankles = ankle
                 .solutions
                 .map(|(p, r)| (wrap_near(p, reference[4]), wrap_near(r, reference[5])));
@@ -419,7 +426,7 @@ impl LegIk {
                 s[4].violation(*p) + s[5].violation(*r)
             }) {
                 // Hip: R1·R2·R3 = R(g · (e4·e5·e6)⁻¹); R3 fixes its own axis.
-                let hip_rot = g.rotation * (rot(3, knee_angle) * rot(4, ap) * rot(5, ar)).inverse();
+                let hip_rot = g.rotation * (knee_rot * rot(4, ap) * rot(5, ar)).inverse();
                 let hip_sol =
                     two_axis_rotation(&s[0].axis, &s[1].axis, &s[2].axis, &(hip_rot * s[2].axis));
                 let hips = hip_sol

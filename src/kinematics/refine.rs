@@ -6,7 +6,10 @@
 //! are bounded (the caller's step limit × the damping ladder), every step stays within joint limits,
 //! and a step is only taken if it lowers the residual, so the result is never worse than the seed.
 //! The residual is checked before the first step (an exact seed costs one forward pass), and each
-//! residual evaluation returns the chain state its Jacobian is built from (no second pass).
+//! residual is computed from a chain state that the Jacobian is then built from (one forward
+//! pass per trial step); [`refine_from`] starts from a known state (no pass at all for the start).
+//! The normal equations of the damped steps are built once per iteration; the linear solves are
+//! Gaussian elimination on fixed-size arrays.
 //!
 //! RT contract: fixed-size arrays only, allocation-free, never panics, deterministic.
 
@@ -16,38 +19,35 @@ use super::chain::{Chain, ChainState, rotation_error};
 
 /// A step must shrink the squared residual below this fraction for the iteration to go on.
 const STALL_RATIO: f64 = 0.99;
-/// Damping factors tried in turn until one lowers the residual.
+/// Damping factors tried in turn until one lowers the residual (after a square system's Newton
+/// step, the first, nearly undamped factor would repeat that step and is skipped).
 const DAMPING_LADDER: [f64; 4] = [1e-9, 1e-4, 1e-2, 1e-1];
 
 /// What the refinement drives to zero: a residual `target − current` of `M` scalars and its
-/// Jacobian `∂current/∂q` (M × N). The residual comes with the chain's state (one forward pass),
-/// from which the Jacobian is assembled without another pass.
+/// Jacobian `∂current/∂q` (M × N), both from the chain's state (one forward pass serves both).
 pub trait Objective<const N: usize, const M: usize> {
-    /// `target − current` at `q`, and the chain state at `q`.
-    fn residual(&self, q: &[f64; N]) -> ([f64; M], ChainState<N>);
-    /// `∂current/∂q` at the state returned with a residual.
+    /// `target − current` at the chain state.
+    fn residual(&self, state: &ChainState<N>) -> [f64; M];
+    /// `∂current/∂q` at the chain state.
     fn jacobian(&self, state: &ChainState<N>) -> [[f64; N]; M];
 }
 
 /// The tip's full-pose objective: position error (m) and orientation error as a rotation vector
 /// (rad) times `orientation_weight_m` (m/rad): 1 for a leg's sole, which must match both; small
 /// for an arm's hand, whose orientation only decides what the position leaves free.
-pub struct PoseGoal<'a, const N: usize> {
-    /// The chain whose tip is placed.
-    pub chain: &'a Chain<N>,
+pub struct PoseGoal<'a> {
     /// The tip's target pose in the base frame.
     pub target: &'a Isometry3<f64>,
     /// Weight of the orientation rows, m/rad.
     pub orientation_weight_m: f64,
 }
 
-impl<const N: usize> Objective<N, 6> for PoseGoal<'_, N> {
-    fn residual(&self, q: &[f64; N]) -> ([f64; 6], ChainState<N>) {
-        let st = self.chain.state(q);
+impl<const N: usize> Objective<N, 6> for PoseGoal<'_> {
+    fn residual(&self, st: &ChainState<N>) -> [f64; 6] {
         let dp = self.target.translation.vector - st.tip.translation.vector;
         let dr =
             self.orientation_weight_m * rotation_error(&self.target.rotation, &st.tip.rotation);
-        ([dp.x, dp.y, dp.z, dr.x, dr.y, dr.z], st)
+        [dp.x, dp.y, dp.z, dr.x, dr.y, dr.z]
     }
 
     fn jacobian(&self, st: &ChainState<N>) -> [[f64; N]; 6] {
@@ -80,7 +80,7 @@ fn norm_sq<const M: usize>(r: &[f64; M]) -> f64 {
 }
 
 /// Solves `A x = b` for a small dense system by Gaussian elimination with partial pivoting.
-/// Returns `None` if `A` is singular to working precision.
+/// Returns `None` if `A` is singular to working precision (every index is below `N`).
 fn solve_linear<const N: usize>(mut a: [[f64; N]; N], mut b: [f64; N]) -> Option<[f64; N]> {
     for col in 0..N {
         // The last row of largest magnitude (NaN never wins, and an all-NaN column is singular).
@@ -94,18 +94,19 @@ fn solve_linear<const N: usize>(mut a: [[f64; N]; N], mut b: [f64; N]) -> Option
         if largest.is_nan() || largest < 1e-300 {
             return None;
         }
-        a.swap(col, pivot);
-        b.swap(col, pivot);
-        let (upper, lower) = a.split_at_mut(col + 1);
-        let pivot_row = &upper[col];
-        let b_pivot = b[col];
-        for (a_row, b_row) in lower.iter_mut().zip(b.iter_mut().skip(col + 1)) {
-            let f = a_row[col] / pivot_row[col];
-            // Entries left of the diagonal are never read again.
-            for (x, p) in a_row.iter_mut().zip(pivot_row).skip(col + 1) {
-                *x -= f * p;
+        if pivot != col {
+            a.swap(col, pivot);
+            b.swap(col, pivot);
+        }
+        let pivot_row = a[col];
+        for row in col + 1..N {
+            let f = a[row][col] / pivot_row[col];
+            // Whole rows (a loop of fixed length, cheaper than the tail): entries left of the
+            // diagonal, and the eliminated one, are never read again.
+            for k in 0..N {
+                a[row][k] -= f * pivot_row[k];
             }
-            *b_row -= f * b_pivot;
+            b[row] -= f * b[col];
         }
     }
     let mut x = [0.0; N];
@@ -137,12 +138,11 @@ fn newton_step<const N: usize, const M: usize>(
     solve_linear(a, b)
 }
 
-/// One damped least-squares step: `(JᵀJ + λ²I) Δq = Jᵀ r`.
-fn damped_step<const N: usize, const M: usize>(
+/// The normal equations `(JᵀJ, Jᵀr)` of the damped steps (built once for the whole ladder).
+fn normal_equations<const N: usize, const M: usize>(
     j: &[[f64; N]; M],
     r: &[f64; M],
-    lambda: f64,
-) -> Option<[f64; N]> {
+) -> ([[f64; N]; N], [f64; N]) {
     let mut a = [[0.0; N]; N];
     let mut b = [0.0; N];
     for (row, &ri) in j.iter().zip(r) {
@@ -153,10 +153,20 @@ fn damped_step<const N: usize, const M: usize>(
             }
         }
     }
+    (a, b)
+}
+
+/// One damped least-squares step from the normal equations: `(JᵀJ + λ²I) Δq = Jᵀ r`.
+fn damped_step<const N: usize>(
+    jtj: &[[f64; N]; N],
+    jtr: &[f64; N],
+    lambda: f64,
+) -> Option<[f64; N]> {
+    let mut a = *jtj;
     for (c, a_row) in a.iter_mut().enumerate() {
         a_row[c] += lambda * lambda;
     }
-    solve_linear(a, b)
+    solve_linear(a, *jtr)
 }
 
 /// Refines `q` so that the residual of `objective` approaches zero, within `chain`'s limits.
@@ -169,8 +179,29 @@ pub fn refine<const N: usize, const M: usize>(
     max_iterations: usize,
     objective: &impl Objective<N, M>,
 ) -> Refined<N, M> {
-    let mut q = chain.clamp(&seed);
-    let (mut r, mut state) = objective.residual(&q);
+    let q = chain.clamp(&seed);
+    refine_from(
+        chain,
+        q,
+        chain.state(&q),
+        tolerance,
+        max_iterations,
+        objective,
+    )
+}
+
+/// [`refine`] from joint angles `q` within limits whose chain state is known (e.g. the outcome
+/// of a refinement on another objective of the same chain): no forward pass for the start.
+pub fn refine_from<const N: usize, const M: usize>(
+    chain: &Chain<N>,
+    q: [f64; N],
+    state: ChainState<N>,
+    tolerance: f64,
+    max_iterations: usize,
+    objective: &impl Objective<N, M>,
+) -> Refined<N, M> {
+    let (mut q, mut state) = (q, state);
+    let mut r = objective.residual(&state);
     let mut cost = norm_sq(&r);
     for _ in 0..max_iterations {
         if cost.is_nan() || cost < tolerance * tolerance {
@@ -178,9 +209,15 @@ pub fn refine<const N: usize, const M: usize>(
         }
         let j = objective.jacobian(&state);
         let mut improved = false;
-        // A plain Newton step first (square systems), then the damping ladder.
-        let steps = core::iter::once(newton_step(&j, &r))
-            .chain(DAMPING_LADDER.into_iter().map(|l| damped_step(&j, &r, l)));
+        // A plain Newton step first (square systems), then the damping ladder (its normal
+        // equations are built when first needed).
+        let newton = newton_step(&j, &r);
+        let ladder = DAMPING_LADDER.iter().skip(usize::from(newton.is_some()));
+        let mut normal = None;
+        let steps = core::iter::once(newton).chain(ladder.map(|&l| {
+            let (jtj, jtr) = normal.get_or_insert_with(|| normal_equations(&j, &r));
+            damped_step(jtj, jtr, l)
+        }));
         for step in steps {
             let Some(dq) = step else {
                 continue;
@@ -190,7 +227,8 @@ pub fn refine<const N: usize, const M: usize>(
                 *c += d;
             }
             let candidate = chain.clamp(&candidate);
-            let (r2, state2) = objective.residual(&candidate);
+            let state2 = chain.state(&candidate);
+            let r2 = objective.residual(&state2);
             let c2 = norm_sq(&r2);
             if c2 < cost {
                 // Less than 1 % progress: an unreachable target's closest point (or a stall)
