@@ -198,16 +198,12 @@ fn a_robot_still_on_its_side_after_a_roll_rolls_again_then_runs_the_back_motion(
 /// decides it, and a target half a turn from the current pose is a tie that numerical noise broke
 /// differently for the two arms: Wolfgang's front at 100 Hz swung one arm the long way round
 /// (hands 0.35 m from mirror images). What remains are different closest points where a target
-/// is out of reach (up to 7 cm). Not checked: Darwin's front, which does not stand up and whose
-/// arms still part at 100 Hz (0.35 m in foot_close).
+/// is out of reach (up to 8 cm).
 #[test]
 fn the_hands_of_the_symmetric_motions_move_as_mirror_images_at_any_control_rate() {
     for robot in common::ROBOTS {
         let (model, motions) = common::load(robot);
         for motion in [Motion::Front, Motion::Back] {
-            if robot == "darwin" && motion == Motion::Front {
-                continue;
-            }
             for rate_hz in [100u64, 200, 500] {
                 let tick_ns = 1_000_000_000 / rate_hz;
                 let (mut engine, trunk, joints) =
