@@ -1,5 +1,6 @@
 //! Scenario runs are deterministic: the same robot, parameters and options give bit-identical
-//! traces and outcomes; another seed gives another run.
+//! traces and outcomes; another seed gives another run. Wolfgang stands up from front and back,
+//! Sigmaban from the front; the outcome reports the legs' IK misses and the bodies that touched.
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
 
 mod common;
@@ -64,4 +65,45 @@ fn wolfgang_stands_up_from_the_back() {
     assert!(out.success, "{out:?}");
     assert_eq!(out.motion, Some(upright::motion::Motion::Back));
     assert!(out.time_to_stand_s < 5.0, "{out:?}");
+}
+
+#[test]
+fn the_outcome_reports_leg_misses_and_the_bodies_that_touched() {
+    let (model, motions) = common::load("wolfgang");
+    let back = ScenarioOptions {
+        fall: Fall::Back,
+        ..ScenarioOptions::default()
+    };
+    let out = run(&model, &motions.params(), &back, None).unwrap();
+    assert!(out.success, "{out:?}");
+    assert_eq!(out.self_collision_ticks, 0, "{out:?}");
+    assert!(out.self_collision_bodies.is_empty(), "{out:?}");
+    assert!(out.max_leg_ik_error_m < 1e-3, "{out:?}");
+    assert_eq!(out.longest_ik_unreachable_s, 0.0, "{out:?}");
+    // Lying on its side, the upper leg rests on the lower one.
+    let side = ScenarioOptions {
+        fall: Fall::Right,
+        ..ScenarioOptions::default()
+    };
+    let out = run(&model, &motions.params(), &side, None).unwrap();
+    assert!(out.self_collision_ticks > 0, "{out:?}");
+    assert!(out.self_collision_bodies.len() >= 2, "{out:?}");
+    for name in &out.self_collision_bodies {
+        assert!(
+            model.urdf.links.iter().any(|l| &l.name == name),
+            "{name} is not a link of the robot"
+        );
+    }
+}
+
+#[test]
+fn sigmaban_stands_up_from_the_front() {
+    let (model, motions) = common::load("sigmaban");
+    let opts = ScenarioOptions {
+        fall: Fall::Front,
+        ..ScenarioOptions::default()
+    };
+    let out = run(&model, &motions.params(), &opts, None).unwrap();
+    assert!(out.success, "{out:?}");
+    assert_eq!(out.motion, Some(upright::motion::Motion::Front));
 }
