@@ -10,6 +10,7 @@ from pathlib import Path
 from typing import Callable
 
 import optuna
+import sqlalchemy.exc
 from optuna.distributions import FloatDistribution
 from optuna.trial import TrialState
 
@@ -23,6 +24,10 @@ STAGES = ("trajectory", "stabilizer", "all")
 STABILIZER = "stabilizer"
 
 
+#: Tries to open an SQL storage whose schema another process may be creating at the same time.
+STORAGE_CREATE_TRIES = 5
+
+
 def make_storage(spec: str):
     """A journal file (default; any path, or `journal:PATH`), SQLite (`sqlite:///F.db` or a
     path ending in .db/.sqlite/.sqlite3) or any SQLAlchemy URL (e.g. `postgresql://u:p@h/db`)."""
@@ -31,10 +36,17 @@ def make_storage(spec: str):
         for plain in ("postgresql://", "postgres://"):
             if spec.startswith(plain):
                 spec = "postgresql+psycopg2://" + spec[len(plain):]
-        try:
-            return optuna.storages.RDBStorage(spec, heartbeat_interval=None)
-        except Exception as e:  # noqa: BLE001 -- SQLAlchemy raises many kinds
-            raise UsageError(f"cannot open storage {spec!r}: {e}") from e
+        for attempt in range(STORAGE_CREATE_TRIES):
+            try:
+                return optuna.storages.RDBStorage(spec, heartbeat_interval=None)
+            except sqlalchemy.exc.IntegrityError as e:
+                # Another process created the same schema at the same moment (PostgreSQL's
+                # CREATE TABLE races on its catalog): the tables exist now, so try again.
+                if attempt + 1 == STORAGE_CREATE_TRIES:
+                    raise UsageError(f"cannot open storage {spec!r}: {e}") from e
+                time.sleep(0.2 * (attempt + 1))
+            except Exception as e:  # noqa: BLE001 -- SQLAlchemy raises many kinds
+                raise UsageError(f"cannot open storage {spec!r}: {e}") from e
     path = spec.removeprefix("journal:")
     if path.endswith((".db", ".sqlite", ".sqlite3")):
         return make_storage(f"sqlite:///{Path(path).resolve()}")
