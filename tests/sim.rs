@@ -41,14 +41,19 @@ fn bad_options_are_refused() {
     assert!(e.contains("control_rate_hz"), "{e}");
 }
 
-#[test]
-fn wolfgang_stands_up_from_the_front() {
-    let (model, motions) = common::load("wolfgang");
+/// One attempt of `robot` after a `fall`, with the default options.
+fn attempt(robot: &str, fall: Fall) -> upright::sim::scenario::Outcome {
+    let (model, motions) = common::load(robot);
     let opts = ScenarioOptions {
-        fall: Fall::Front,
+        fall,
         ..ScenarioOptions::default()
     };
-    let out = run(&model, &motions.params(), &opts, None).unwrap();
+    run(&model, &motions.params(), &opts, None).unwrap()
+}
+
+#[test]
+fn wolfgang_stands_up_from_the_front() {
+    let out = attempt("wolfgang", Fall::Front);
     assert!(out.success, "{out:?}");
     assert_eq!(out.motion, Some(upright::motion::Motion::Front));
     assert!(out.time_to_stand_s < 5.0, "{out:?}");
@@ -56,12 +61,7 @@ fn wolfgang_stands_up_from_the_front() {
 
 #[test]
 fn wolfgang_stands_up_from_the_back() {
-    let (model, motions) = common::load("wolfgang");
-    let opts = ScenarioOptions {
-        fall: Fall::Back,
-        ..ScenarioOptions::default()
-    };
-    let out = run(&model, &motions.params(), &opts, None).unwrap();
+    let out = attempt("wolfgang", Fall::Back);
     assert!(out.success, "{out:?}");
     assert_eq!(out.motion, Some(upright::motion::Motion::Back));
     assert!(out.time_to_stand_s < 5.0, "{out:?}");
@@ -69,23 +69,15 @@ fn wolfgang_stands_up_from_the_back() {
 
 #[test]
 fn the_outcome_reports_leg_misses_and_the_bodies_that_touched() {
-    let (model, motions) = common::load("wolfgang");
-    let back = ScenarioOptions {
-        fall: Fall::Back,
-        ..ScenarioOptions::default()
-    };
-    let out = run(&model, &motions.params(), &back, None).unwrap();
+    let out = attempt("wolfgang", Fall::Back);
     assert!(out.success, "{out:?}");
     assert_eq!(out.self_collision_ticks, 0, "{out:?}");
     assert!(out.self_collision_bodies.is_empty(), "{out:?}");
     assert!(out.max_leg_ik_error_m < 1e-3, "{out:?}");
     assert_eq!(out.longest_ik_unreachable_s, 0.0, "{out:?}");
     // Lying on its side, the upper leg rests on the lower one.
-    let side = ScenarioOptions {
-        fall: Fall::Right,
-        ..ScenarioOptions::default()
-    };
-    let out = run(&model, &motions.params(), &side, None).unwrap();
+    let out = attempt("wolfgang", Fall::Right);
+    let (model, _) = common::load("wolfgang");
     assert!(out.self_collision_ticks > 0, "{out:?}");
     assert!(out.self_collision_bodies.len() >= 2, "{out:?}");
     for name in &out.self_collision_bodies {
@@ -98,12 +90,7 @@ fn the_outcome_reports_leg_misses_and_the_bodies_that_touched() {
 
 #[test]
 fn sigmaban_stands_up_from_the_front() {
-    let (model, motions) = common::load("sigmaban");
-    let opts = ScenarioOptions {
-        fall: Fall::Front,
-        ..ScenarioOptions::default()
-    };
-    let out = run(&model, &motions.params(), &opts, None).unwrap();
+    let out = attempt("sigmaban", Fall::Front);
     assert!(out.success, "{out:?}");
     assert_eq!(out.motion, Some(upright::motion::Motion::Front));
 }
