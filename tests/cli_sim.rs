@@ -245,3 +245,25 @@ fn trajectory_limits_goals_to_the_servos_and_reports_the_lag() {
     );
     assert!(lag.contains("cannot follow"), "{lag}");
 }
+
+/// `upright trajectory … | head -1`: the reader closes the pipe after the first line, and the
+/// command ends quietly with success instead of panicking on the failed write.
+#[test]
+fn trajectory_into_a_closed_pipe_ends_quietly() {
+    let mut child = upright()
+        .args(["trajectory", "--robot", "wolfgang", "--motion", "front"])
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let mut stdout = child.stdout.take().unwrap();
+    let mut start = [0u8; 64];
+    std::io::Read::read_exact(&mut stdout, &mut start).unwrap();
+    assert!(start.starts_with(b"t_s,phase,"));
+    // The CSV (~0.5 MB) is far larger than a pipe's buffer, so later writes find it closed.
+    drop(stdout);
+    let out = child.wait_with_output().unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "exit {:?}: {stderr}", out.status);
+    assert!(!stderr.contains("panicked"), "{stderr}");
+}

@@ -18,7 +18,7 @@
 //!   topics `<prefix>robot/state` and `<prefix>robot/goals` (`upright::io::shm`), as a driver
 //!   process would serve them.
 
-use std::io::{BufReader, BufWriter, Write};
+use std::io::{BufReader, BufWriter, ErrorKind, Write};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use std::time::Instant;
@@ -248,10 +248,10 @@ fn lying(motion: Motion) -> (UnitQuaternion<f64>, Command) {
     }
 }
 
-fn trajectory(robot: &str, motion: &str, rate_hz: f64) -> Result<(), String> {
+fn trajectory(robot: &str, motion: &str, rate_hz: f64) -> Result<(), Failure> {
     let motion = parse_motion(motion)?;
     if !(rate_hz.is_finite() && (1.0..=10_000.0).contains(&rate_hz)) {
-        return Err(format!("--rate-hz {rate_hz} must be within [1, 10000]"));
+        return Err(format!("--rate-hz {rate_hz} must be within [1, 10000]").into());
     }
     let (model, motions) = load(robot)?;
     let mut engine = Engine::new(&model, motions.params());
@@ -268,7 +268,8 @@ fn trajectory(robot: &str, motion: &str, rate_hz: f64) -> Result<(), String> {
         .command(command)
         .map_err(|e| format!("command refused: {e}"))?;
     let header: Vec<&str> = Role::ALL.iter().map(|r| r.key()).collect();
-    println!("t_s,phase,{}", header.join(","));
+    let mut csv = BufWriter::new(std::io::stdout().lock());
+    writeln!(csv, "t_s,phase,{}", header.join(",")).map_err(stdout_failure)?;
     let period_ns = (1e9 / rate_hz) as u64;
     let (mut t_ns, mut worst_leg, mut worst_arm) = (0u64, 0.0_f64, 0.0_f64);
     let mut previous = joints;
@@ -305,12 +306,14 @@ fn trajectory(robot: &str, motion: &str, rate_hz: f64) -> Result<(), String> {
         }
         previous = out.goals_rad;
         let row: Vec<String> = out.goals_rad.0.iter().map(|g| format!("{g:.6}")).collect();
-        println!(
+        writeln!(
+            csv,
             "{:.4},{},{}",
             t_ns as f64 * 1e-9,
             out.phase_name,
             row.join(",")
-        );
+        )
+        .map_err(stdout_failure)?;
         worst_leg = worst_leg.max(out.ik.leg_position_error_m);
         worst_arm = worst_arm.max(out.ik.arm_position_error_m);
         if !matches!(out.state, State::StandingUp | State::SittingDown) {
@@ -318,6 +321,7 @@ fn trajectory(robot: &str, motion: &str, rate_hz: f64) -> Result<(), String> {
         }
         t_ns += period_ns;
     }
+    csv.flush().map_err(stdout_failure)?;
     let duration = engine.plan().map_or(0.0, |p| p.duration_s());
     eprintln!(
         "{}: {} motion, {duration:.2} s; largest IK miss: legs {:.1} mm, arms {:.1} mm",
@@ -343,7 +347,7 @@ fn trajectory(robot: &str, motion: &str, rate_hz: f64) -> Result<(), String> {
     Ok(())
 }
 
-fn params(robot: &str, motion: &str) -> Result<(), String> {
+fn params(robot: &str, motion: &str) -> Result<(), Failure> {
     let (_, motions) = load(robot)?;
     let sections: Vec<&str> = if motion == "all" {
         upright::motion::SECTIONS.iter().map(|(s, _)| *s).collect()
@@ -371,7 +375,8 @@ fn params(robot: &str, motion: &str) -> Result<(), String> {
         })
         .collect();
     let json = serde_json::to_string_pretty(&list).map_err(|e| e.to_string())?;
-    println!("{json}");
+    let mut out = std::io::stdout().lock();
+    writeln!(out, "{json}").map_err(stdout_failure)?;
     Ok(())
 }
 
@@ -411,7 +416,7 @@ struct SimArgs {
     csv: Option<PathBuf>,
 }
 
-fn sim(a: &SimArgs) -> Result<(), String> {
+fn sim(a: &SimArgs) -> Result<(), Failure> {
     let fall = eval::parse_fall(&a.fall)?;
     let terrain_cm = a
         .terrain_cm
@@ -457,6 +462,7 @@ fn sim(a: &SimArgs) -> Result<(), String> {
         upright::sim::plot::plot(&trace, &title, path)?;
     }
     let ratio = outcome.sim_time_s / wall_time_s.max(1e-9);
+    let mut out = std::io::stdout().lock();
     if a.json {
         let mut m = serde_json::Map::new();
         m.insert("robot".into(), model.name.clone().into());
@@ -468,7 +474,7 @@ fn sim(a: &SimArgs) -> Result<(), String> {
         m.extend(eval::outcome_json(&outcome));
         m.insert("wall_time_s".into(), serde_json::json!(wall_time_s));
         m.insert("real_time_factor".into(), serde_json::json!(ratio));
-        println!("{}", serde_json::Value::Object(m));
+        writeln!(out, "{}", serde_json::Value::Object(m)).map_err(stdout_failure)?;
     } else {
         let o = &outcome;
         let verdict = if o.success {
@@ -476,45 +482,59 @@ fn sim(a: &SimArgs) -> Result<(), String> {
         } else {
             "did not stand up".to_owned()
         };
-        println!(
+        writeln!(
+            out,
             "{}: {} fall, seed {}{}, terrain {terrain_cm_used:.2} cm: {verdict}",
             model.name,
             fall.name(),
             a.seed,
             if a.randomize { ", randomized" } else { "" },
-        );
-        println!(
+        )
+        .map_err(stdout_failure)?;
+        writeln!(
+            out,
             "  success {}, reason {}, motion {}",
             o.success,
             o.reason.name(),
             o.motion.map_or("none", |m| m.name())
-        );
-        println!(
+        )
+        .map_err(stdout_failure)?;
+        writeln!(
+            out,
             "  time to stand {:.2} s; objectives S {:.1}, T {:.1}, P {:.1}, H {:.1}",
             o.time_to_stand_s, o.objectives.s, o.objectives.t, o.objectives.p, o.objectives.h
-        );
-        println!(
+        )
+        .map_err(stdout_failure)?;
+        writeln!(
+            out,
             "  min |fused pitch| {:.1} deg, max head height {:.3} m, self-collision ticks {}",
             o.min_abs_fused_pitch_deg, o.max_head_height_m, o.self_collision_ticks
-        );
+        )
+        .map_err(stdout_failure)?;
         if !o.self_collision_bodies.is_empty() {
-            println!(
+            writeln!(
+                out,
                 "  bodies that touched each other: {}",
                 o.self_collision_bodies.join(", ")
-            );
+            )
+            .map_err(stdout_failure)?;
         }
-        println!(
+        writeln!(
+            out,
             "  largest leg IK miss {:.1} mm, longest out of reach {:.2} s",
             1e3 * o.max_leg_ik_error_m,
             o.longest_ik_unreachable_s
-        );
-        println!(
+        )
+        .map_err(stdout_failure)?;
+        writeln!(
+            out,
             "  simulated {:.2} s in {wall_time_s:.2} s wall time ({ratio:.1}x real time)",
             o.sim_time_s
-        );
+        )
+        .map_err(stdout_failure)?;
         for (what, path) in [("plot", &a.plot), ("csv", &a.csv)] {
             if let Some(p) = path {
-                println!("  {what}: {}", p.display());
+                writeln!(out, "  {what}: {}", p.display()).map_err(stdout_failure)?;
             }
         }
     }
@@ -544,12 +564,12 @@ struct PlotArgs {
     title: Option<String>,
 }
 
-fn plot(a: &PlotArgs) -> Result<(), String> {
+fn plot(a: &PlotArgs) -> Result<(), Failure> {
     let name = a.input.display();
     let file = std::fs::File::open(&a.input).map_err(|e| format!("cannot open {name}: {e}"))?;
     let rows = upright::ipc::csv::read(BufReader::new(file)).map_err(|e| format!("{name}: {e}"))?;
     if rows.is_empty() {
-        return Err(format!("{name}: no telemetry rows after the header"));
+        return Err(format!("{name}: no telemetry rows after the header").into());
     }
     let title = a.title.clone().unwrap_or_else(|| {
         let first = rows.first().map_or(0, |r| r.t_ns);
@@ -565,14 +585,41 @@ fn plot(a: &PlotArgs) -> Result<(), String> {
         )
     });
     upright::sim::plot::plot_telemetry(&rows, &title, &a.out)?;
-    println!("plot: {}", a.out.display());
+    let mut out = std::io::stdout().lock();
+    writeln!(out, "plot: {}", a.out.display()).map_err(stdout_failure)?;
     Ok(())
 }
 
-fn eval_worker() -> Result<(), String> {
+fn eval_worker() -> Result<(), Failure> {
     let stdin = std::io::stdin();
     let stdout = std::io::stdout();
-    eval::serve(stdin.lock(), stdout.lock()).map_err(|e| format!("eval: {e}"))
+    eval::serve(stdin.lock(), stdout.lock()).map_err(|e| match e.kind() {
+        ErrorKind::BrokenPipe => Failure::StdoutClosed,
+        _ => Failure::Message(format!("eval: {e}")),
+    })
+}
+
+/// Why a subcommand stopped early.
+enum Failure {
+    /// An error for the user.
+    Message(String),
+    /// Whoever read stdout closed it (`upright trajectory … | head`): not an error, nothing
+    /// more to say.
+    StdoutClosed,
+}
+
+impl From<String> for Failure {
+    fn from(message: String) -> Self {
+        Failure::Message(message)
+    }
+}
+
+/// A failed write to stdout: a closed pipe ends the command quietly, anything else is an error.
+fn stdout_failure(e: std::io::Error) -> Failure {
+    match e.kind() {
+        ErrorKind::BrokenPipe => Failure::StdoutClosed,
+        _ => Failure::Message(format!("cannot write to stdout: {e}")),
+    }
 }
 
 fn main() -> ExitCode {
@@ -587,11 +634,11 @@ fn main() -> ExitCode {
         Cmd::Sim(args) => sim(&args),
         Cmd::Eval => eval_worker(),
         Cmd::Plot(args) => plot(&args),
-        Cmd::VirtualRobot(args) => virtual_robot(&args),
+        Cmd::VirtualRobot(args) => virtual_robot(&args).map_err(Failure::from),
     };
     match result {
-        Ok(()) => ExitCode::SUCCESS,
-        Err(e) => {
+        Ok(()) | Err(Failure::StdoutClosed) => ExitCode::SUCCESS,
+        Err(Failure::Message(e)) => {
             eprintln!("upright: error: {e}");
             ExitCode::FAILURE
         }
