@@ -194,6 +194,7 @@ pub struct Output {
 #[derive(Debug, Clone)]
 pub struct Engine {
     kinematics: Kinematics,
+    /// Goals stay within these: [`RobotModel::motion_limits`] (mirror-image ranges).
     limits: JointArray<JointLimits>,
     /// Each joint's servo no-load speed, rad/s: no goal moves faster.
     no_load_speed_rad_s: JointArray<f64>,
@@ -248,7 +249,7 @@ impl Engine {
         let zero = JointArray::splat(0.0);
         Engine {
             kinematics: model.kinematics,
-            limits: model.limits,
+            limits: model.motion_limits,
             no_load_speed_rad_s: JointArray(model.servos.0.map(|s| s.no_load_speed_rad_s)),
             leg_out_of_reach_m: LEG_OUT_OF_REACH_FRACTION
                 * model

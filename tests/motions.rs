@@ -1,14 +1,14 @@
 //! Every motion of every robot, run through the engine from the robot's measured pose: goals are
 //! finite, within joint limits and never faster than their servos' no-load speed over the whole
 //! motion; standing and seated poses are reached; the hands of the symmetric motions move as
-//! mirror images at any control rate.
+//! mirror images at any control rate, and Darwin's joint goals do exactly.
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
 
 mod common;
 
 use nalgebra::UnitQuaternion;
 use upright::engine::{Command, Engine, State, Stiffness};
-use upright::joints::{JointArray, Role};
+use upright::joints::{JointArray, Limb, Role};
 use upright::model::RobotModel;
 use upright::motion::{Motion, MotionConfig};
 
@@ -238,6 +238,48 @@ fn the_hands_of_the_symmetric_motions_move_as_mirror_images_at_any_control_rate(
                     worst_m * 1e3
                 );
             }
+        }
+    }
+}
+
+/// Darwin-OP's kinematics are exact mirror images and the engine narrows its joint ranges to
+/// mirror images (`RobotModel::motion_limits`), so every joint goal of its front and back
+/// motions must mirror its partner's. With the published ranges, which do not mirror, the back
+/// motion's elbows ended 1.34 rad from mirror images.
+#[test]
+fn darwins_symmetric_motions_have_mirror_image_joint_goals() {
+    let (model, motions) = common::load("darwin");
+    let pairs: Vec<(Role, Role, f64)> = [
+        (Limb::LeftLeg, Limb::RightLeg),
+        (Limb::LeftArm, Limb::RightArm),
+    ]
+    .into_iter()
+    .flat_map(|(l, r)| l.roles().iter().copied().zip(r.roles().iter().copied()))
+    .map(|(l, r)| {
+        let same = model.motion_limits[l].lower_rad == model.motion_limits[r].lower_rad;
+        (l, r, if same { 1.0 } else { -1.0 })
+    })
+    .collect();
+    for motion in [Motion::Front, Motion::Back] {
+        let (mut engine, trunk, joints) =
+            started_engine(&model, &motions, motion, command_for(motion));
+        let mut t = TICK_NS;
+        loop {
+            let out = *engine.tick(&common::input(&model, t, joints, trunk));
+            if out.state != State::StandingUp {
+                break;
+            }
+            for &(l, r, sign) in &pairs {
+                let (gl, gr) = (out.goals_rad[l], out.goals_rad[r]);
+                assert!(
+                    (gl - sign * gr).abs() < 1e-9,
+                    "{motion:?} at {:.3} s ({}): {l:?} {gl:.6} rad, {r:?} {gr:.6} rad",
+                    t as f64 * 1e-9,
+                    out.phase_name
+                );
+            }
+            t += TICK_NS;
+            assert!(t < 30_000_000_000, "{motion:?} never ends");
         }
     }
 }

@@ -84,13 +84,60 @@ fn joints_match_the_published_kinematics() {
                 f.role,
                 angle.to_degrees()
             );
+            let published = model.limits[f.role];
             assert!(
-                (s.lower_rad - f.lower).abs() < 1e-3 && (s.upper_rad - f.upper).abs() < 1e-3,
+                (published.lower_rad - f.lower).abs() < 1e-3
+                    && (published.upper_rad - f.upper).abs() < 1e-3,
                 "{robot} {:?} limits",
                 f.role
             );
         }
     }
+}
+
+/// The engine and the IK plan within mirror-image ranges: each left/right pair gets the range
+/// both sides have, never more than published. Wolfgang's and Sigmaban's published ranges
+/// already mirror; Darwin's do not (its right shoulder roll stops at −0.68 rad, the mirror image
+/// of the left one's range at −0.77 rad).
+#[test]
+fn the_engine_plans_within_mirror_image_joint_ranges() {
+    let pairs = [
+        (Limb::LeftLeg, Limb::RightLeg),
+        (Limb::LeftArm, Limb::RightArm),
+    ];
+    for robot in common::ROBOTS {
+        let (model, _) = common::load(robot);
+        for role in Role::ALL {
+            let (motion, published) = (model.motion_limits[role], model.limits[role]);
+            assert!(
+                motion.lower_rad >= published.lower_rad
+                    && motion.upper_rad <= published.upper_rad
+                    && motion.lower_rad < motion.upper_rad,
+                "{robot} {role:?}: {motion:?} not within {published:?}"
+            );
+            let s = screw(&model, role);
+            assert_eq!(
+                (s.lower_rad, s.upper_rad),
+                (motion.lower_rad, motion.upper_rad),
+                "{robot} {role:?}: the IK's range"
+            );
+        }
+        for (left, right) in pairs {
+            for (&l, &r) in left.roles().iter().zip(right.roles()) {
+                let (ml, mr) = (model.motion_limits[l], model.motion_limits[r]);
+                let same = (ml.lower_rad, ml.upper_rad) == (mr.lower_rad, mr.upper_rad);
+                let opposite = (ml.lower_rad, ml.upper_rad) == (-mr.upper_rad, -mr.lower_rad);
+                assert!(same || opposite, "{robot}: {l:?} {ml:?} and {r:?} {mr:?}");
+            }
+        }
+        if robot != "darwin" {
+            assert_eq!(model.motion_limits, model.limits, "{robot}");
+        }
+    }
+    let (darwin, _) = common::load("darwin");
+    assert_eq!(darwin.limits[Role::LShoulderRoll].upper_rad, 0.77);
+    assert_eq!(darwin.motion_limits[Role::LShoulderRoll].upper_rad, 0.68);
+    assert_eq!(darwin.motion_limits[Role::RShoulderRoll].lower_rad, -0.68);
 }
 
 #[test]

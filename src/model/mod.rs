@@ -11,6 +11,7 @@
 //! [`Kinematics`] and limit arrays it produces are `Copy` and used allocation-free in the tick.
 
 mod file;
+pub mod mirror;
 mod urdf;
 
 use std::path::{Path, PathBuf};
@@ -56,8 +57,13 @@ pub struct RobotModel {
     pub urdf: urdf_rs::Robot,
     /// URDF joint name per role.
     pub joint_names: JointArray<String>,
-    /// Limits per role.
+    /// Limits per role, as published in the URDF: the physical bounds (the simulator's joints,
+    /// the bus backends' last clamp).
     pub limits: JointArray<JointLimits>,
+    /// Limits per role that the engine and the IK plan within: the published ones, narrowed so
+    /// that each left/right joint pair has mirror-image ranges ([`mirror`]). Equal to
+    /// [`RobotModel::limits`] for a robot whose published ranges already mirror.
+    pub motion_limits: JointArray<JointLimits>,
     /// Servo model per role.
     pub servos: JointArray<ServoModel>,
     /// Limb solvers and fixed frames.
@@ -86,6 +92,7 @@ impl RobotModel {
         let urdf::Parsed {
             robot,
             limits,
+            motion_limits,
             kinematics,
         } = urdf::build(&urdf_path, &description)?;
         Ok(RobotModel {
@@ -94,17 +101,18 @@ impl RobotModel {
             urdf: robot,
             joint_names: description.joint_names,
             limits,
+            motion_limits,
             servos: description.servos,
             kinematics,
             frames: description.frames,
         })
     }
 
-    /// `q` with every joint clamped to its limits and NaN replaced by the range middle.
+    /// `q` with every joint clamped to its motion limits and NaN replaced by the range middle.
     pub fn clamp(&self, q: &JointArray<f64>) -> JointArray<f64> {
         let mut out = *q;
         for r in Role::ALL {
-            out[r] = self.limits[r].clamp(q[r]);
+            out[r] = self.motion_limits[r].clamp(q[r]);
         }
         out
     }

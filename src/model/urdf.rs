@@ -14,7 +14,10 @@ use crate::problems::{Problem, Problems, Reader};
 
 pub(super) struct Parsed {
     pub robot: Robot,
+    /// As published in the URDF.
     pub limits: JointArray<JointLimits>,
+    /// Narrowed to the mirror-common ranges ([`super::mirror`]); the kinematics use these.
+    pub motion_limits: JointArray<JointLimits>,
     pub kinematics: Kinematics,
 }
 
@@ -57,15 +60,27 @@ pub(super) fn build(path: &Path, d: &Description) -> Result<Parsed, Problems> {
     check_joints(&mut urdf_rd, &robot, d);
     let tree = Tree::new(&robot);
     let limits = joint_limits(&mut toml_rd, &robot, d);
-    let kinematics = limits
+    let published = limits
         .as_ref()
         .and_then(|l| kinematics(&mut toml_rd, &tree, d, l));
+    // The zero-pose axes tell which joints mirror which; where the published ranges are not
+    // mirror images, the chains are rebuilt with the common ranges.
+    let motion = limits.zip(published).map(|(limits, published)| {
+        let common = super::mirror::common_limits(&published, &limits);
+        let kinematics = if common == limits {
+            Some(published)
+        } else {
+            kinematics(&mut toml_rd, &tree, d, &common)
+        };
+        (limits, common, kinematics)
+    });
     let mut problems = urdf_rd.take();
     problems.extend(toml_rd.take());
-    match (limits, kinematics) {
-        (Some(limits), Some(kinematics)) if problems.is_empty() => Ok(Parsed {
+    match motion {
+        Some((limits, motion_limits, Some(kinematics))) if problems.is_empty() => Ok(Parsed {
             robot,
             limits,
+            motion_limits,
             kinematics,
         }),
         _ => Err(Problems(problems)),
