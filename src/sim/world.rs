@@ -21,8 +21,9 @@
 //! −95° of the −158° the real hip flexes). Filtering uses one collision-group bit per body (at most 31 bodies).
 //!
 //! Ground: a flat box whose top is z = 0, plus, if `terrain_amplitude_m > 0`, a 4 m × 4 m height
-//! field centred on the origin with 5 cm cells whose vertex heights are uniform in
-//! `[0, amplitude]`, one value per 2 × 2 vertex block, seeded.
+//! field with 5 cm cells whose vertex heights are uniform in `[0, amplitude]`, one value per
+//! 2 × 2 vertex block, centred on the origin up to a seeded offset within one block, so that
+//! the block pattern under the robot differs from seed to seed.
 
 use nalgebra::{Isometry3, Matrix3, Quaternion, Translation3, UnitQuaternion, Vector3};
 use rapier3d::math::{Pose, Rotation, Vector};
@@ -538,6 +539,34 @@ fn may_collide(bodies: &[PlannedBody], a: usize, b: usize) -> bool {
     dist >= 4
 }
 
+/// The random terrain of `seed`: vertex heights (row = local x, column = local z, which the
+/// collider turns into world y), m, uniform in `[0, amplitude_m]` with one value per 2 × 2
+/// vertex block, and the height field's offset from the origin in world x and y, m, uniform
+/// within one block.
+///
+/// Without the offset every seed laid the same plateau/slope pattern under the robot, and it is
+/// not symmetric about the origin (a block's plateau lies on one side of a vertex line, its slope
+/// on the other): Darwin's falls to the right and to the left met systematically different
+/// ground: with mirror-image motions they stood up in 32 and 49 of 50 seeds (42 and 40 with the
+/// offset).
+fn terrain(seed: u64, amplitude_m: f64) -> (Array2<f32>, (f64, f64)) {
+    let cells = (TERRAIN_SIZE_M / TERRAIN_CELL_M).round() as usize;
+    let blocks = cells / 2 + 1;
+    let mut rng = SplitMix64::stream(seed, 0x007E_55A1);
+    let block_heights: Vec<f32> = (0..blocks * blocks)
+        .map(|_| (rng.uniform() * amplitude_m) as f32)
+        .collect();
+    let heights = Array2::from_fn(cells + 1, cells + 1, |i, j| {
+        block_heights
+            .get((i / 2) * blocks + j / 2)
+            .copied()
+            .unwrap_or(0.0)
+    });
+    let block_m = 2.0 * TERRAIN_CELL_M;
+    let offset_m = (rng.uniform() * block_m, rng.uniform() * block_m);
+    (heights, offset_m)
+}
+
 fn overlap_at_zero(bodies: &[PlannedBody], a: usize, b: usize) -> bool {
     let (Some(pa), Some(pb)) = (bodies.get(a), bodies.get(b)) else {
         return true;
@@ -780,18 +809,7 @@ impl SimWorld {
             .build();
         physics.colliders.insert(flat);
         if opts.terrain_amplitude_m > 0.0 {
-            let cells = (TERRAIN_SIZE_M / TERRAIN_CELL_M).round() as usize;
-            let blocks = cells / 2 + 1;
-            let mut rng = SplitMix64::stream(opts.seed, 0x007E_55A1);
-            let block_heights: Vec<f32> = (0..blocks * blocks)
-                .map(|_| (rng.uniform() * opts.terrain_amplitude_m) as f32)
-                .collect();
-            let heights = Array2::from_fn(cells + 1, cells + 1, |i, j| {
-                block_heights
-                    .get((i / 2) * blocks + j / 2)
-                    .copied()
-                    .unwrap_or(0.0)
-            });
+            let (heights, (dx, dy)) = terrain(opts.seed, opts.terrain_amplitude_m);
             let size = TERRAIN_SIZE_M as f32;
             let terrain = ColliderBuilder::heightfield_with_flags(
                 heights,
@@ -800,6 +818,7 @@ impl SimWorld {
             )
             // The height field's up axis is its local y: turn it to world z.
             .rotation(Vector::new(core::f32::consts::FRAC_PI_2, 0.0, 0.0))
+            .translation(Vector::new(dx as f32, dy as f32, 0.0))
             .friction(friction)
             .restitution(0.0)
             .collision_groups(ground_groups)
@@ -1538,6 +1557,30 @@ mod tests {
         assert!(SimWorld::new(&s.model, &bad).is_err());
     }
 
+    /// The block pattern under the robot changes with the seed: over 400 seeds the offsets fill
+    /// the block evenly in x and in y (each quarter gets 15–35 % of them).
+    #[test]
+    fn the_terrain_block_pattern_moves_with_the_seed() {
+        let block_m = 2.0 * TERRAIN_CELL_M;
+        let mut per_quarter = [[0u32; 4]; 2];
+        for seed in 0..400 {
+            let (_, (dx, dy)) = terrain(seed, 0.01);
+            for (axis, offset_m) in [dx, dy].into_iter().enumerate() {
+                assert!(
+                    (0.0..block_m).contains(&offset_m),
+                    "seed {seed}: offset {offset_m} m"
+                );
+                per_quarter[axis][(offset_m / block_m * 4.0) as usize] += 1;
+            }
+        }
+        for counts in per_quarter {
+            assert!(
+                counts.iter().all(|&n| (60..=140).contains(&n)),
+                "{counts:?}"
+            );
+        }
+    }
+
     #[test]
     fn stands_on_random_terrain() {
         let opts = WorldOptions {
@@ -1553,45 +1596,5 @@ mod tests {
         let base = world.base_pose();
         assert!(base.translation.z > 0.8 * s.trunk_height_m);
         assert!(tilt_rad(&base) < 20f64.to_radians());
-    }
-
-    /// Prints simulated seconds per wall second (run with `--release --nocapture`).
-    #[test]
-    fn speed_report() {
-        for iterations in [1, 2] {
-            for name in ROBOTS {
-                let opts = WorldOptions {
-                    solver_iterations: iterations,
-                    ..WorldOptions::default()
-                };
-                let (mut world, s) = stand(name, &opts);
-                let mut cmd = ServoCommand::hold_all(&s.stance);
-                let start = std::time::Instant::now();
-                for _ in 0..1000 {
-                    world.step(&cmd);
-                }
-                let stand_wall = start.elapsed().as_secs_f64();
-                // Then a fall onto the belly with the arms swinging (more contacts).
-                let base = Isometry3::from_parts(
-                    Translation3::new(0.0, 0.0, 0.6 * s.trunk_height_m),
-                    UnitQuaternion::from_axis_angle(&Vector3::y_axis(), 1.5),
-                );
-                world.set_pose(base, &s.stance);
-                let start = std::time::Instant::now();
-                for k in 0..1000 {
-                    let t = f64::from(k) * 0.002;
-                    cmd[Role::LShoulderPitch] = ServoCommand::hold((3.0 * t).sin());
-                    cmd[Role::RShoulderPitch] = ServoCommand::hold((3.0 * t).sin());
-                    world.step(&cmd);
-                }
-                let lying_wall = start.elapsed().as_secs_f64();
-                println!(
-                    "speed {name} ({iterations} solver iterations, dt 2 ms): standing {:.1}x, \
-                     lying {:.1}x real time",
-                    2.0 / stand_wall,
-                    2.0 / lying_wall
-                );
-            }
-        }
     }
 }
