@@ -380,9 +380,15 @@ fn the_backend_reads_and_writes_without_allocating() {
         wait_for_state(&mut io, &goals, clock);
         let mut ticker = Ticker::new(2_000_000);
         let mut last_imu_ns = 0;
+        // At least 1500 ticks and at least 100 fresh IMU samples. How fast the virtual robot
+        // produces them depends on the machine (one run in the emulated CI guest saw 55 in the
+        // first 1500 ticks), so the loop waits for them, up to 15,000 ticks.
         let (fresh, n) = common::alloc_count::count(|| {
             let mut fresh = 0u32;
-            for i in 0..1500u32 {
+            for i in 0..15_000u32 {
+                if i >= 1500 && fresh >= 100 {
+                    break;
+                }
                 let wake = ticker.wait();
                 let state = *io.read(clock.since_start_ns(wake.woke_ns));
                 if state.imu_t_ns != last_imu_ns {
@@ -405,9 +411,12 @@ fn the_backend_reads_and_writes_without_allocating() {
         peer.join().expect("virtual robot");
         (n, fresh, counters)
     });
-    println!("CAN backend, 1500 ticks: {n} allocations, {fresh} fresh IMU samples, {counters:?}");
+    println!("CAN backend: {n} allocations, {fresh} fresh IMU samples, {counters:?}");
     assert_eq!(n, 0, "{n} allocations on the loop thread");
-    assert!(fresh > 100, "only {fresh} fresh IMU samples in 1500 ticks");
+    assert!(
+        fresh >= 100,
+        "only {fresh} fresh IMU samples in 15,000 ticks"
+    );
     assert!(counters.nan >= 1500, "{counters:?}");
 }
 
