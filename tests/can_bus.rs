@@ -775,10 +775,12 @@ fn uprightd_drives_the_virtual_robot_over_can_and_counts_foreign_frames() {
     let s = rig.wait_for("lying front", 60.0, |s| s["lying"] == "front");
     assert_eq!(s["io"], "can", "{s}");
     // candump sees our 8-byte command frames to the configured ids. It captures a number of
-    // frames, not a time window: in the emulated guest its own start can take seconds.
+    // frames, not a time window: in the emulated guest its own start can take seconds. How many
+    // of them are our commands depends on how fast the daemon runs against the virtual robot's
+    // own traffic there (3000 frames held 61-97 per actuator in one run, 9 in a loaded one).
     let dump = rig.dir.join("candump.log");
     let out = Command::new("timeout")
-        .args(["60", "candump", "-L", "-n", "3000", BUS])
+        .args(["60", "candump", "-L", "-n", "6000", BUS])
         .stdin(Stdio::null())
         .output()
         .expect("candump (can-utils) installed");
