@@ -461,9 +461,9 @@ fn sim(a: &SimArgs) -> Result<(), Failure> {
         );
         upright::sim::plot::plot(&trace, &title, path)?;
     }
-    let ratio = outcome.sim_time_s / wall_time_s.max(1e-9);
     let mut out = std::io::stdout().lock();
     if a.json {
+        let ratio = outcome.sim_time_s / wall_time_s.max(1e-9);
         let mut m = serde_json::Map::new();
         m.insert("robot".into(), model.name.clone().into());
         m.insert("fall".into(), fall.name().into());
@@ -476,66 +476,83 @@ fn sim(a: &SimArgs) -> Result<(), Failure> {
         m.insert("real_time_factor".into(), serde_json::json!(ratio));
         writeln!(out, "{}", serde_json::Value::Object(m)).map_err(stdout_failure)?;
     } else {
-        let o = &outcome;
-        let verdict = if o.success {
-            format!("stood up in {:.2} s", o.time_to_stand_s)
-        } else {
-            "did not stand up".to_owned()
-        };
-        writeln!(
-            out,
-            "{}: {} fall, seed {}{}, terrain {terrain_cm_used:.2} cm: {verdict}",
-            model.name,
+        write_summary(
+            &mut out,
+            a,
+            &model.name,
             fall.name(),
-            a.seed,
-            if a.randomize { ", randomized" } else { "" },
+            terrain_cm_used,
+            &outcome,
+            wall_time_s,
         )
         .map_err(stdout_failure)?;
+    }
+    Ok(())
+}
+
+/// The human summary of one `upright sim` attempt.
+fn write_summary(
+    out: &mut impl Write,
+    a: &SimArgs,
+    robot: &str,
+    fall: &str,
+    terrain_cm_used: f64,
+    outcome: &scenario::Outcome,
+    wall_time_s: f64,
+) -> std::io::Result<()> {
+    let o = outcome;
+    let ratio = o.sim_time_s / wall_time_s.max(1e-9);
+    let verdict = if o.success {
+        format!("stood up in {:.2} s", o.time_to_stand_s)
+    } else {
+        "did not stand up".to_owned()
+    };
+    writeln!(
+        out,
+        "{}: {} fall, seed {}{}, terrain {terrain_cm_used:.2} cm: {verdict}",
+        robot,
+        fall,
+        a.seed,
+        if a.randomize { ", randomized" } else { "" },
+    )?;
+    writeln!(
+        out,
+        "  success {}, reason {}, motion {}",
+        o.success,
+        o.reason.name(),
+        o.motion.map_or("none", |m| m.name())
+    )?;
+    writeln!(
+        out,
+        "  time to stand {:.2} s; objectives S {:.1}, T {:.1}, P {:.1}, H {:.1}",
+        o.time_to_stand_s, o.objectives.s, o.objectives.t, o.objectives.p, o.objectives.h
+    )?;
+    writeln!(
+        out,
+        "  min |fused pitch| {:.1} deg, max head height {:.3} m, self-collision ticks {}",
+        o.min_abs_fused_pitch_deg, o.max_head_height_m, o.self_collision_ticks
+    )?;
+    if !o.self_collision_bodies.is_empty() {
         writeln!(
             out,
-            "  success {}, reason {}, motion {}",
-            o.success,
-            o.reason.name(),
-            o.motion.map_or("none", |m| m.name())
-        )
-        .map_err(stdout_failure)?;
-        writeln!(
-            out,
-            "  time to stand {:.2} s; objectives S {:.1}, T {:.1}, P {:.1}, H {:.1}",
-            o.time_to_stand_s, o.objectives.s, o.objectives.t, o.objectives.p, o.objectives.h
-        )
-        .map_err(stdout_failure)?;
-        writeln!(
-            out,
-            "  min |fused pitch| {:.1} deg, max head height {:.3} m, self-collision ticks {}",
-            o.min_abs_fused_pitch_deg, o.max_head_height_m, o.self_collision_ticks
-        )
-        .map_err(stdout_failure)?;
-        if !o.self_collision_bodies.is_empty() {
-            writeln!(
-                out,
-                "  bodies that touched each other: {}",
-                o.self_collision_bodies.join(", ")
-            )
-            .map_err(stdout_failure)?;
-        }
-        writeln!(
-            out,
-            "  largest leg IK miss {:.1} mm, longest out of reach {:.2} s",
-            1e3 * o.max_leg_ik_error_m,
-            o.longest_ik_unreachable_s
-        )
-        .map_err(stdout_failure)?;
-        writeln!(
-            out,
-            "  simulated {:.2} s in {wall_time_s:.2} s wall time ({ratio:.1}x real time)",
-            o.sim_time_s
-        )
-        .map_err(stdout_failure)?;
-        for (what, path) in [("plot", &a.plot), ("csv", &a.csv)] {
-            if let Some(p) = path {
-                writeln!(out, "  {what}: {}", p.display()).map_err(stdout_failure)?;
-            }
+            "  bodies that touched each other: {}",
+            o.self_collision_bodies.join(", ")
+        )?;
+    }
+    writeln!(
+        out,
+        "  largest leg IK miss {:.1} mm, longest out of reach {:.2} s",
+        1e3 * o.max_leg_ik_error_m,
+        o.longest_ik_unreachable_s
+    )?;
+    writeln!(
+        out,
+        "  simulated {:.2} s in {wall_time_s:.2} s wall time ({ratio:.1}x real time)",
+        o.sim_time_s
+    )?;
+    for (what, path) in [("plot", &a.plot), ("csv", &a.csv)] {
+        if let Some(p) = path {
+            writeln!(out, "  {what}: {}", p.display())?;
         }
     }
     Ok(())
@@ -593,10 +610,7 @@ fn plot(a: &PlotArgs) -> Result<(), Failure> {
 fn eval_worker() -> Result<(), Failure> {
     let stdin = std::io::stdin();
     let stdout = std::io::stdout();
-    eval::serve(stdin.lock(), stdout.lock()).map_err(|e| match e.kind() {
-        ErrorKind::BrokenPipe => Failure::StdoutClosed,
-        _ => Failure::Message(format!("eval: {e}")),
-    })
+    eval::serve(stdin.lock(), stdout.lock()).map_err(|e| io_failure("eval", e))
 }
 
 /// Why a subcommand stopped early.
@@ -614,12 +628,18 @@ impl From<String> for Failure {
     }
 }
 
-/// A failed write to stdout: a closed pipe ends the command quietly, anything else is an error.
-fn stdout_failure(e: std::io::Error) -> Failure {
+/// A failed read or write: a closed stdout pipe ends the command quietly, anything else is an
+/// error whose message starts with `what`.
+fn io_failure(what: &str, e: std::io::Error) -> Failure {
     match e.kind() {
         ErrorKind::BrokenPipe => Failure::StdoutClosed,
-        _ => Failure::Message(format!("cannot write to stdout: {e}")),
+        _ => Failure::Message(format!("{what}: {e}")),
     }
+}
+
+/// A failed write to stdout.
+fn stdout_failure(e: std::io::Error) -> Failure {
+    io_failure("cannot write to stdout", e)
 }
 
 fn main() -> ExitCode {

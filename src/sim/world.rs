@@ -46,6 +46,8 @@ use crate::model::RobotModel;
 pub const GRAVITY_M_S2: f64 = 9.81;
 /// Cell size of the random terrain, m.
 pub const TERRAIN_CELL_M: f64 = 0.05;
+/// Side of a block of the random terrain (2 × 2 vertices share one height), m.
+pub const TERRAIN_BLOCK_M: f64 = 2.0 * TERRAIN_CELL_M;
 /// Side of the random terrain, m.
 pub const TERRAIN_SIZE_M: f64 = 4.0;
 /// Largest number of bodies (one collision-group bit each, one bit for the ground).
@@ -562,8 +564,10 @@ fn terrain(seed: u64, amplitude_m: f64) -> (Array2<f32>, (f64, f64)) {
             .copied()
             .unwrap_or(0.0)
     });
-    let block_m = 2.0 * TERRAIN_CELL_M;
-    let offset_m = (rng.uniform() * block_m, rng.uniform() * block_m);
+    let offset_m = (
+        rng.uniform() * TERRAIN_BLOCK_M,
+        rng.uniform() * TERRAIN_BLOCK_M,
+    );
     (heights, offset_m)
 }
 
@@ -1561,7 +1565,7 @@ mod tests {
     /// the block evenly in x and in y (each quarter gets 15–35 % of them).
     #[test]
     fn the_terrain_block_pattern_moves_with_the_seed() {
-        let block_m = 2.0 * TERRAIN_CELL_M;
+        let block_m = TERRAIN_BLOCK_M;
         let mut per_quarter = [[0u32; 4]; 2];
         for seed in 0..400 {
             let (_, (dx, dy)) = terrain(seed, 0.01);
