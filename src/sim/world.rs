@@ -9,7 +9,9 @@
 //! servo of its role drives it ([`super::servo`]), rapier adds the servo's armature to the mass
 //! matrix and its viscous friction as implicit joint damping; Coulomb friction is a smoothed
 //! explicit torque (rapier's per-DoF dry-friction constraints cost one 26×26 LU solve each per
-//! step). The URDF `<dynamics>` values are not used. "Touching" means the contact solver
+//! step), and a joint's limit constraint, which costs the same, is armed only in the steps that
+//! begin with the joint beyond its range (the only steps in which it acts). The URDF
+//! `<dynamics>` values are not used. "Touching" means the contact solver
 //! applied a positive normal impulse in that step.
 //!
 //! Self-collisions: two bodies collide when they belong to different limbs (the subtrees
@@ -931,6 +933,7 @@ impl SimWorld {
         let mut contacts = Contacts::default();
         for _ in 0..self.options.substeps {
             self.apply_servos(&active);
+            self.arm_joint_limits();
             self.physics.step();
             self.scan_contacts(&mut contacts);
         }
@@ -976,6 +979,29 @@ impl SimWorld {
             }
             if let Some(rb) = p.bodies.get_mut(parent.handle) {
                 rb.add_torque(-torque, false);
+            }
+        }
+    }
+
+    /// Gives a joint its limit constraint only while it is beyond its range. rapier builds one
+    /// for every limited joint in every step, each with a 26×26 LU solve, but one whose joint
+    /// lies within its range has zero impulse bounds and does nothing; the same test on the
+    /// same coordinates, made here just before the step, leaves the results bit-identical.
+    fn arm_joint_limits(&mut self) {
+        let Some(mb) = self
+            .physics
+            .multibody_joints
+            .get_multibody_mut(self.multibody)
+        else {
+            return;
+        };
+        for r in Role::ALL {
+            if let Some(link) = mb.link_mut(self.joints[r].link) {
+                let angle_rad = link.joint.coords()[JointAxis::AngX as usize];
+                let data = &mut link.joint.data;
+                let range = data.limits[JointAxis::AngX as usize];
+                let beyond = angle_rad < range.min || range.max < angle_rad;
+                data.limit_axes.set(JointAxesMask::ANG_X, beyond);
             }
         }
     }
@@ -1403,6 +1429,49 @@ mod tests {
             trace.push(u64::from(world.contacts().ground_mask));
         }
         trace
+    }
+
+    #[test]
+    fn joints_driven_past_their_limits_stop_at_them() {
+        let (mut world, s) = stand("wolfgang", &WorldOptions::default());
+        let mut cmd = ServoCommand::hold_all(&s.stance);
+        let pushed = [
+            (Role::LElbow, s.model.limits[Role::LElbow].upper_rad, 1.0),
+            (Role::RElbow, s.model.limits[Role::RElbow].lower_rad, -1.0),
+            (
+                Role::HeadTilt,
+                s.model.limits[Role::HeadTilt].lower_rad,
+                -1.0,
+            ),
+        ];
+        for &(r, limit_rad, side) in &pushed {
+            cmd[r] = ServoCommand::hold(limit_rad + side);
+        }
+        let mut worst_rad: JointArray<f64> = JointArray::splat(0.0);
+        for _ in 0..500 {
+            world.step(&cmd);
+            let q = world.joint_positions();
+            for &(r, limit_rad, side) in &pushed {
+                worst_rad[r] = worst_rad[r].max(side * (q[r] - limit_rad));
+            }
+        }
+        let q = world.joint_positions();
+        for &(r, limit_rad, side) in &pushed {
+            println!(
+                "{r:?}: at {:.4} rad, limit {limit_rad:.4}, worst overshoot {:.4} rad",
+                q[r], worst_rad[r]
+            );
+            assert!(
+                worst_rad[r] < 0.02,
+                "{r:?} went {} rad past its limit",
+                worst_rad[r]
+            );
+            assert!(
+                side * (q[r] - limit_rad) > -0.02,
+                "{r:?} stopped short of its limit at {}",
+                q[r]
+            );
+        }
     }
 
     #[test]
