@@ -20,6 +20,20 @@ def test_search_space_comes_from_upright_params(binary):
     assert "back.time_legs_close_s" in back and "front.time_to_squat_s" not in back
 
 
+def test_sections_narrow_the_search_to_those_sections(binary):
+    params = read_params(binary, "wolfgang", "right")
+    side, fixed = search_space(params, "trajectory", ["side"])
+    assert side and {p.section for p in side} == {"side"}
+    assert "side.roll_hip_angle_deg" in {p.name for p in side}
+    assert {p.name for p in side} | {p.name for p in fixed} == {p.name for p in params}
+    two, _ = search_space(params, "trajectory", ["side", "rise"])
+    assert {p.section for p in two} == {"side", "rise"}
+    with pytest.raises(UsageError, match="--sections sid: this motion has no such section"):
+        search_space(params, "trajectory", ["sid"])
+    with pytest.raises(UsageError, match="stage trajectory in sections stabilizer"):
+        search_space(params, "trajectory", ["stabilizer"])
+
+
 def test_bad_names_give_clear_errors(binary):
     with pytest.raises(UsageError, match="unknown robot.*nope"):
         read_params(binary, "nope", "front")

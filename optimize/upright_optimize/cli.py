@@ -40,6 +40,9 @@ def parser() -> argparse.ArgumentParser:
     p.add_argument("--stage", default="trajectory", choices=STAGES,
                    help="trajectory: the spline parameters; stabilizer: only the [stabilizer] gains with the "
                         "trajectory fixed; all: both (default trajectory)")
+    p.add_argument("--sections", metavar="LIST",
+                   help="search only the stage's parameters of these motions.toml sections, comma-"
+                        "separated (e.g. side: tune the roll off a side, the rest fixed)")
     p.add_argument("--base-study", metavar="NAME",
                    help="fix the non-searched parameters at the best trial of this study (same storage), "
                         "e.g. the trajectory study for --stage stabilizer; default: motions.toml values")
@@ -146,9 +149,11 @@ def run(argv: list[str] | None = None) -> dict:
     binary = upright_bin(args.upright_bin)
     robot_dir(args.robot)  # unknown robot: a clear message before anything runs
     params = read_params(binary, args.robot, args.fall)
-    searched, _fixed = search_space(params, args.stage)
+    sections = [x.strip() for x in args.sections.split(",")] if args.sections else None
+    searched, _fixed = search_space(params, args.stage, sections)
     storage = make_storage(args.storage)
-    name = args.study or f"{Path(args.robot).name}-{args.fall}-{args.stage}-{args.sampler}-{args.objectives}"
+    stage_name = args.stage + ("-" + "+".join(sections) if sections else "")
+    name = args.study or f"{Path(args.robot).name}-{args.fall}-{stage_name}-{args.sampler}-{args.objectives}"
     fixed: dict[str, float] = {}
     if args.base_study:
         try:
@@ -162,7 +167,7 @@ def run(argv: list[str] | None = None) -> dict:
         fixed = {k: v for k, v in bt.params.items() if k not in searched_names}
     log = (lambda s: None) if args.quiet else (lambda s: print(s, file=sys.stderr, flush=True))
     cfg = Config(binary=binary, robot=args.robot, fall=args.fall, sampler=args.sampler,
-                 objectives=args.objectives, stage=args.stage, trials=args.trials,
+                 objectives=args.objectives, stage=args.stage, sections=sections, trials=args.trials,
                  workers=args.workers or default_workers(), repetitions=args.repetitions,
                  terrain_cm=args.terrain_cm, randomize=args.randomize,
                  early_termination=not args.no_early_termination, seed_base=args.seed_base,

@@ -80,9 +80,17 @@ def make_sampler(name: str, n_objectives: int, seed: int | None, startup: int | 
     raise UsageError(f"unknown sampler {name!r}: expected one of {', '.join(SAMPLERS)}")
 
 
-def search_space(params: list[Param], stage: str) -> tuple[list[Param], list[Param]]:
+def search_space(params: list[Param], stage: str,
+                 sections: list[str] | None = None) -> tuple[list[Param], list[Param]]:
     """(searched, fixed) parameters of a stage: `trajectory` searches everything but the
-    stabilizer, `stabilizer` only the stabilizer's gains, `all` both."""
+    stabilizer, `stabilizer` only the stabilizer's gains, `all` both; `sections` (e.g.
+    ["side"]) keeps only the stage's parameters of those motions.toml sections."""
+    if sections:
+        known = sorted({p.section for p in params})
+        unknown = [s for s in sections if s not in known]
+        if unknown:
+            raise UsageError(f"--sections {','.join(unknown)}: this motion has no such section "
+                             f"(it has {', '.join(known)})")
     if stage == "trajectory":
         pick = [p for p in params if p.section != STABILIZER]
     elif stage == "stabilizer":
@@ -91,8 +99,11 @@ def search_space(params: list[Param], stage: str) -> tuple[list[Param], list[Par
         pick = list(params)
     else:
         raise UsageError(f"unknown stage {stage!r}: expected one of {', '.join(STAGES)}")
+    if sections:
+        pick = [p for p in pick if p.section in sections]
     if not pick:
-        raise UsageError(f"stage {stage}: the motion has no such parameters")
+        what = f"stage {stage}" + (f" in sections {','.join(sections)}" if sections else "")
+        raise UsageError(f"{what}: the motion has no such parameters")
     names = {p.name for p in pick}
     return pick, [p for p in params if p.name not in names]
 
@@ -105,6 +116,7 @@ class Config:
     sampler: str = "motpe"
     objectives: str = "STH"
     stage: str = "trajectory"
+    sections: list[str] | None = None  # only these motions.toml sections (None: the whole stage)
     trials: int = 100
     workers: int = 1
     repetitions: int = 3
@@ -145,7 +157,7 @@ def create_study(cfg: Config, storage, name: str, searched: list[Param]):
     except ValueError as e:
         raise UsageError(f"study {name!r}: {e}") from e
     attrs = {"robot": cfg.robot, "fall": cfg.fall, "objectives": cfg.objectives,
-             "multi_objective": cfg.multi, "stage": cfg.stage,
+             "multi_objective": cfg.multi, "stage": cfg.stage, "sections": cfg.sections,
              "params": [p.name for p in searched]}
     old = study.user_attrs
     if not created:
