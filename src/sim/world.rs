@@ -22,10 +22,11 @@
 //! which crude boxes would make jam in a deep squat (Wolfgang's torso box stopped its hip at
 //! −95° of the −158° the real hip flexes). Filtering uses one collision-group bit per body (at most 31 bodies).
 //!
-//! Ground: a flat box whose top is z = 0, plus, if `terrain_amplitude_m > 0`, a 4 m × 4 m height
+//! Ground: a flat box whose top is z = 0, or, if `terrain_amplitude_m > 0`, a 4 m × 4 m height
 //! field with 5 cm cells whose vertex heights are uniform in `[0, amplitude]`, one value per
 //! 2 × 2 vertex block, centred on the origin up to a seeded offset within one block, so that
-//! the block pattern under the robot differs from seed to seed.
+//! the block pattern under the robot differs from seed to seed, with the box as a floor
+//! [`FLOOR_BELOW_TERRAIN_M`] below it.
 
 use nalgebra::{Isometry3, Matrix3, Quaternion, Translation3, UnitQuaternion, Vector3};
 use rapier3d::math::{Pose, Rotation, Vector};
@@ -52,6 +53,11 @@ pub const TERRAIN_CELL_M: f64 = 0.05;
 pub const TERRAIN_BLOCK_M: f64 = 2.0 * TERRAIN_CELL_M;
 /// Side of the random terrain, m.
 pub const TERRAIN_SIZE_M: f64 = 4.0;
+/// With terrain, the flat box's top lies this far below z = 0 (the terrain's lowest height):
+/// at z = 0 it touched every body that rested on a low block a second time, and each contact
+/// costs the solver one LU solve per direction (Wolfgang lying on 1 cm terrain: 77 solver
+/// contacts, 24 of them with the box). It still catches a body that leaves the height field, m.
+pub const FLOOR_BELOW_TERRAIN_M: f64 = 0.02;
 /// Largest number of bodies (one collision-group bit each, one bit for the ground).
 pub const MAX_BODIES: usize = 31;
 
@@ -800,14 +806,20 @@ impl SimWorld {
         };
         let sole_mask = (1u32 << body_of(FrameName::LSole)) | (1u32 << body_of(FrameName::RSole));
 
-        // Ground: a flat box (top z = 0) and, optionally, a height field on it.
+        // Ground: a flat box (top z = 0), or with terrain the height field and the box
+        // [`FLOOR_BELOW_TERRAIN_M`] below it.
         let ground_groups = InteractionGroups::new(
             Group::from(GROUND_BIT),
             Group::from(!GROUND_BIT),
             InteractionTestMode::And,
         );
+        let flat_top_m = if opts.terrain_amplitude_m > 0.0 {
+            -FLOOR_BELOW_TERRAIN_M
+        } else {
+            0.0
+        };
         let flat = ColliderBuilder::cuboid(50.0, 50.0, 0.5)
-            .translation(Vector::new(0.0, 0.0, -0.5))
+            .translation(Vector::new(0.0, 0.0, (flat_top_m - 0.5) as f32))
             .friction(friction)
             .restitution(0.0)
             .collision_groups(ground_groups)
