@@ -2,8 +2,9 @@
 """Success table of the simulated stand-ups: every robot x fall, N seeds, through `upright eval`.
 
 Usage: scripts/success_table.py [--seeds 50] [--terrain-cm 1.0] [--robots wolfgang,darwin,sigmaban]
-       [--falls front,back,left,right] [--bin target/release/upright]
-Prints a Markdown table: success rate, median and worst time to stand, and the failure reasons.
+       [--falls front,back,left,right] [--replans N] [--bin target/release/upright]
+Prints a Markdown table: success rate, the rate at the first try (no re-plan after falling back
+in the squat), median and worst time to stand, and the failure reasons.
 Needs only the Python standard library and a release build of `upright`.
 """
 import argparse
@@ -21,6 +22,8 @@ def main() -> int:
     ap.add_argument("--terrain-cm", type=float, default=1.0)
     ap.add_argument("--robots", default="wolfgang,darwin,sigmaban")
     ap.add_argument("--falls", default="front,back,left,right")
+    ap.add_argument("--replans", type=int, default=None,
+                    help="re-plans after falling back in the squat (default: the engine's; 0: single attempts)")
     root = Path(__file__).resolve().parent.parent
     ap.add_argument("--bin", default=str(root / "target/release/upright"))
     a = ap.parse_args()
@@ -28,29 +31,33 @@ def main() -> int:
         print(f"no upright binary at {a.bin}: run `cargo build --release --bin upright`", file=sys.stderr)
         return 2
     cases = [(r, f) for r in a.robots.split(",") for f in a.falls.split(",")]
+    extra = {} if a.replans is None else {"replans": a.replans}
     requests = "".join(
-        json.dumps({"id": f"{r}/{f}", "robot": r, "fall": f, "seeds": list(range(a.seeds)), "terrain_cm": a.terrain_cm}) + "\n"
+        json.dumps({"id": f"{r}/{f}", "robot": r, "fall": f, "seeds": list(range(a.seeds)),
+                    "terrain_cm": a.terrain_cm, **extra}) + "\n"
         for r, f in cases
     )
     out = subprocess.run([a.bin, "eval"], input=requests, capture_output=True, text=True, check=False)
     if out.returncode != 0:
         print(out.stderr, file=sys.stderr)
         return 1
-    print(f"| robot | fall | success ({a.seeds} seeds, {a.terrain_cm:g} cm terrain) | median time to stand | worst | failures |")
-    print("|---|---|---|---|---|---|")
+    print(f"| robot | fall | success ({a.seeds} seeds, {a.terrain_cm:g} cm terrain) | at the first try | median time to stand | worst | failures |")
+    print("|---|---|---|---|---|---|---|")
     for line in out.stdout.splitlines():
         d = json.loads(line)
         if not d.get("ok"):
-            print(f"| {d.get('id')} | error: {d.get('error')} |||||")
+            print(f"| {d.get('id')} | error: {d.get('error')} ||||||")
             continue
         robot, fall = d["id"].split("/")
         reps = d["repetitions"]
         times = [r["time_to_stand_s"] for r in reps if r["success"]]
+        first = sum(1 for r in reps if r["success"] and r["replans"] == 0)
         fails = collections.Counter(r["reason"] for r in reps if not r["success"])
         median = f"{statistics.median(times):.2f} s" if times else "–"
         worst = f"{max(times):.2f} s" if times else "–"
         reasons = ", ".join(f"{k} {v}" for k, v in fails.most_common()) or "–"
-        print(f"| {robot} | {fall} | {100 * len(times) / len(reps):.0f} % | {median} | {worst} | {reasons} |")
+        rate = lambda n: f"{100 * n / len(reps):.0f} %"  # noqa: E731
+        print(f"| {robot} | {fall} | {rate(len(times))} | {rate(first)} | {median} | {worst} | {reasons} |")
     return 0
 
 

@@ -4,7 +4,10 @@
 //! leg and arm IK → head goals → limits → servo speed limit. States: holding, standing up (which motion, which
 //! phase), standing, sitting down, limp. Commands are checked against the current state when
 //! given ([`Engine::command`]) and take effect at the next tick, which plans the motion from the
-//! robot's *measured* pose. The engine picks front/back/side from the IMU for `StandUp(Auto)`.
+//! robot's *measured* pose. The engine picks front/back/side from the IMU for `StandUp(Auto)`;
+//! a side roll goes on with the motion for the way the robot lies after it, and a front or back
+//! stand-up that finds the robot lying again in its squat or rise starts over at once
+//! ([`Engine::set_fall_back_replans`]).
 //!
 //! Frames and units: joint angles in rad (URDF convention); the IMU orientation is the IMU frame
 //! in the world (z up); angular velocity in rad/s in the IMU frame; time in ns of any monotonic
@@ -40,6 +43,10 @@ pub const LEG_OUT_OF_REACH_FRACTION: f64 = 0.25;
 pub const IK_UNREACHABLE_LIMIT_S: f64 = 1.0;
 /// Rolls a side stand-up may add when the robot still lies on a side after a roll.
 pub const EXTRA_SIDE_ROLLS: u8 = 2;
+/// Default number of times a stand-up starts its motion again when the robot lies once more
+/// in a stabilized phase (the squat or the rise: the push did not carry the trunk over the
+/// feet). See [`Engine::set_fall_back_replans`].
+pub const FALL_BACK_REPLANS: u8 = 1;
 
 /// Measurements for one tick.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -188,6 +195,9 @@ pub struct Output {
     pub input_fault: bool,
     /// A fault raised by the engine this tick.
     pub fault: Option<EngineFault>,
+    /// Times the current (or last) stand-up started its motion again after the robot fell
+    /// back in a stabilized phase ([`Engine::set_fall_back_replans`]).
+    pub replans: u8,
 }
 
 /// The stand-up engine of one robot.
@@ -215,6 +225,8 @@ pub struct Engine {
     plan_time_scale: f64,
     /// Rolls the running side stand-up may still add ([`EXTRA_SIDE_ROLLS`]).
     side_rolls_left: u8,
+    /// Re-plans a stand-up may make after falling back ([`FALL_BACK_REPLANS`]).
+    fall_back_replans: u8,
     out: Output,
 }
 
@@ -270,6 +282,7 @@ impl Engine {
             time_scale: 1.0,
             plan_time_scale: 1.0,
             side_rolls_left: EXTRA_SIDE_ROLLS,
+            fall_back_replans: FALL_BACK_REPLANS,
             out: Output {
                 goals_rad: model.clamp(&zero),
                 stiffness: Stiffness::Full,
@@ -287,6 +300,7 @@ impl Engine {
                 speed_lag_joint: None,
                 input_fault: false,
                 fault: None,
+                replans: 0,
             },
         }
     }
@@ -356,6 +370,15 @@ impl Engine {
         };
     }
 
+    /// How often a stand-up may start its motion again when the robot lies once more in one of
+    /// its stabilized phases (default [`FALL_BACK_REPLANS`]; 0: never, the attempt goes on to
+    /// its end, as the paper's single attempts and the optimizer's). The new motion is the one
+    /// for the way the robot lies then, planned from the measured pose at once: faster than the
+    /// daemon's retry after an attempt has failed.
+    pub fn set_fall_back_replans(&mut self, replans: u8) {
+        self.fall_back_replans = replans;
+    }
+
     /// Requests `cmd`; it takes effect at the next tick. Safety commands (hold, limp, sit down)
     /// are always accepted.
     pub fn command(&mut self, cmd: Command) -> Result<(), Rejection> {
@@ -384,6 +407,7 @@ impl Engine {
         }
         if matches!(cmd, Command::StandUp(_)) {
             self.side_rolls_left = EXTRA_SIDE_ROLLS;
+            self.out.replans = 0;
         }
         self.pending = Some(cmd);
         Ok(())
@@ -496,6 +520,11 @@ impl Engine {
         let duration = plan.duration_s();
         let t = input.t_ns.saturating_sub(self.plan_start_ns) as f64 * 1e-9 / self.plan_time_scale;
         let targets = plan.sample(t);
+        if let Some(lying) = self.fell_back_in_stand_up(&targets) {
+            self.out.replans += 1;
+            self.apply(Command::StandUp(lying), input);
+            return;
+        }
         self.out.phase = targets.phase;
         self.out.phase_name = plan.phases().get(targets.phase).map_or("", |p| p.name);
         self.out.motion_time_s = t;
@@ -546,6 +575,16 @@ impl Engine {
                 _ => self.out.state = State::Standing,
             }
         }
+    }
+
+    /// How the robot lies if a front or back stand-up with re-plans left finds it lying again
+    /// in a stabilized phase (the squat or the rise, where the trunk should be over the feet).
+    fn fell_back_in_stand_up(&self, targets: &Targets) -> Option<Direction> {
+        let replan = targets.stabilized
+            && self.out.state == State::StandingUp
+            && matches!(self.out.motion, Some(Motion::Front | Motion::Back))
+            && self.out.replans < self.fall_back_replans;
+        self.out.lying.filter(|_| replan)
     }
 
     /// A side motion is only the roll: the stand-up goes on with the motion for the way the

@@ -32,6 +32,9 @@ fn started_engine(
     command: Command,
 ) -> (Engine, UnitQuaternion<f64>, JointArray<f64>) {
     let mut engine = Engine::new(model, motions.params());
+    // The trunk reads lying throughout these tests, which a stand-up in its squat takes for
+    // a fall back (see the re-plan test below).
+    engine.set_fall_back_replans(0);
     let trunk = common::lying_orientation(lies);
     let joints = engine.stance_joints();
     engine.tick(&common::input(model, 0, joints, trunk));
@@ -190,6 +193,55 @@ fn a_robot_still_on_its_side_after_a_roll_rolls_again_then_runs_the_back_motion(
             assert!(t < 120_000_000_000, "the stand-up never ends");
         }
         assert_eq!(motions_run, expected, "attempt {attempt}");
+    }
+}
+
+/// A front or back stand-up that finds the robot lying again in a stabilized phase (the squat
+/// or the rise) starts the motion for the way it lies then, from that tick on, as often as its
+/// re-plan budget allows; then it runs its motion to the end. With no budget it never does.
+#[test]
+fn a_stand_up_lying_again_in_its_squat_starts_over_as_often_as_allowed() {
+    let (model, motions) = common::load("darwin");
+    for (lies, budget) in [(Motion::Back, 0u8), (Motion::Back, 2), (Motion::Front, 1)] {
+        let (mut engine, trunk, joints) = started_engine(&model, &motions, lies, command_for(lies));
+        engine.set_fall_back_replans(budget);
+        let mut t = 0;
+        let mut starts = Vec::new();
+        let mut last_phase_stabilized = false;
+        loop {
+            t += TICK_NS;
+            let out = *engine.tick(&common::input(&model, t, joints, trunk));
+            if out.state != State::StandingUp {
+                break;
+            }
+            assert_eq!(out.motion, Some(lies));
+            if out.motion_time_s == 0.0 {
+                starts.push((t, out.replans));
+                // A re-plan happens at the first stabilized tick of the plan before.
+                if starts.len() > 1 {
+                    assert!(
+                        last_phase_stabilized,
+                        "{lies:?}: re-planned outside the squat"
+                    );
+                }
+            }
+            let plan = engine.plan().unwrap();
+            last_phase_stabilized = plan
+                .phases()
+                .iter()
+                .position(|p| p.stabilized)
+                .is_some_and(|first| out.phase + 1 >= first);
+            assert!(t < 60_000_000_000, "the stand-up never ends");
+        }
+        let replans: Vec<u8> = starts.iter().map(|&(_, n)| n).collect();
+        let expected: Vec<u8> = (0..=budget).collect();
+        assert_eq!(replans, expected, "{lies:?} with {budget} re-plans");
+        assert_eq!(engine.output().replans, budget);
+        assert_eq!(engine.output().state, State::Standing);
+        // A new command has the whole budget again.
+        engine.command(command_for(lies)).unwrap();
+        engine.tick(&common::input(&model, t + TICK_NS, joints, trunk));
+        assert_eq!(engine.output().replans, 0);
     }
 }
 

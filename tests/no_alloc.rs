@@ -32,15 +32,19 @@ fn tick_allocates_nothing() {
             // Warm up outside the count (first tick, nothing else is lazily allocated).
             engine.tick(&common::input(&model, 0, joints, trunk));
             let mut wobble = 0u64;
-            let (restarts, n) = count(|| {
+            let ((restarts, replanned), n) = count(|| {
                 engine.command(command).unwrap();
                 let mut restarts = 0;
+                // The trunk reads lying throughout: the front and back stand-ups take that for
+                // a fall back in their squat and re-plan inside a tick.
+                let mut replanned = false;
                 for i in 1..=TICKS {
                     // A slightly moving trunk keeps the stabilizer busy.
                     wobble = wobble.wrapping_mul(6364136223846793005).wrapping_add(1);
                     let tilt = ((wobble >> 40) as f64 / (1u64 << 24) as f64 - 0.5) * 0.1;
                     let imu = trunk * UnitQuaternion::from_axis_angle(&Vector3::y_axis(), tilt);
                     let out = *engine.tick(&common::input(&model, i * 2_000_000, joints, imu));
+                    replanned |= out.replans > 0;
                     if !matches!(out.state, State::StandingUp | State::SittingDown) {
                         // Motion over: start it again (planning happens inside the next tick).
                         engine.command(Command::Hold).unwrap();
@@ -49,10 +53,13 @@ fn tick_allocates_nothing() {
                         restarts += 1;
                     }
                 }
-                restarts
+                (restarts, replanned)
             });
             assert_eq!(n, 0, "{robot} {motion:?}: {n} allocations in {TICKS} ticks");
             assert!(restarts > 0, "{robot} {motion:?}: motion never completed");
+            if matches!(motion, Motion::Front | Motion::Back) {
+                assert!(replanned, "{robot} {motion:?}: the re-plan path never ran");
+            }
         }
     }
 }

@@ -1,6 +1,7 @@
 //! Scenario runs are deterministic: the same robot, parameters and options give bit-identical
 //! traces and outcomes; another seed gives another run. Wolfgang stands up from front and back,
-//! Sigmaban from the front; the outcome reports the legs' IK misses and the bodies that touched.
+//! Sigmaban from the front; the outcome reports the legs' IK misses and the bodies that touched;
+//! a robot that falls back in its squat starts again.
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
 
 mod common;
@@ -93,4 +94,32 @@ fn sigmaban_stands_up_from_the_front() {
     let out = attempt("sigmaban", Fall::Front);
     assert!(out.success, "{out:?}");
     assert_eq!(out.motion, Some(upright::motion::Motion::Front));
+}
+
+/// Darwin on seed 9's 1 cm terrain falls back in its squat (the push does not carry the trunk
+/// over the feet). As a single attempt that is a failure; with the default re-plan the engine
+/// starts the back motion again from where the robot lies, and it stands up within the 10 s.
+#[test]
+fn a_robot_that_falls_back_in_its_squat_starts_again_and_stands_up() {
+    let (model, motions) = common::load("darwin");
+    let mut opts = ScenarioOptions {
+        fall: Fall::Back,
+        fall_back_replans: 0,
+        ..ScenarioOptions::default()
+    };
+    opts.world.seed = 9;
+    opts.world.terrain_amplitude_m = 0.01;
+    let single = run(&model, &motions.params(), &opts, None).unwrap();
+    assert!(!single.success, "{single:?}");
+    assert_eq!(single.replans, 0);
+    opts.fall_back_replans = upright::engine::FALL_BACK_REPLANS;
+    let again = run(&model, &motions.params(), &opts, None).unwrap();
+    assert!(again.success, "{again:?}");
+    assert_eq!(again.replans, 1, "{again:?}");
+    assert_eq!(again.motion, Some(upright::motion::Motion::Back));
+    // The failed push took about 2 s and the whole back motion takes about 3.4 s more.
+    assert!(
+        again.time_to_stand_s > 5.0 && again.time_to_stand_s < 10.0,
+        "{again:?}"
+    );
 }

@@ -242,7 +242,10 @@ class Runner:
         values = {**self.cfg.fixed, **trial.params}
         req = {"id": trial.number, "robot": robot_arg(self.cfg.robot), "fall": self.cfg.fall,
                "params": values, "seeds": self.seeds(trial.number), "terrain_cm": self.cfg.terrain_cm,
-               "randomize": self.cfg.randomize, "early_termination": self.cfg.early_termination}
+               "randomize": self.cfg.randomize, "early_termination": self.cfg.early_termination,
+               # One attempt per repetition, as in the paper: a motion that stands up only after
+               # the engine started it again would otherwise score as a success.
+               "replans": 0}
         return Job(key=trial, request=req, prepare=lambda j: self.speed_guard(j, values))
 
     def tell(self, trial, ans: dict, extra: dict | None = None) -> str:

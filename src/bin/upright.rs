@@ -405,6 +405,10 @@ struct SimArgs {
     /// attempts early (fell back, head too low, IK out of reach, not upright).
     #[arg(long)]
     no_early_termination: bool,
+    /// How often the engine may start the stand-up again when the robot falls back in its
+    /// squat or rise (0: the paper's single attempt).
+    #[arg(long, default_value_t = upright::engine::FALL_BACK_REPLANS, value_parser = clap::value_parser!(u8).range(0..=i64::from(eval::MAX_REPLANS)))]
+    replans: u8,
     /// Print one JSON object instead of the summary.
     #[arg(long)]
     json: bool,
@@ -430,6 +434,7 @@ fn sim(a: &SimArgs) -> Result<(), Failure> {
         terrain_cm,
         a.randomize,
         !a.no_early_termination,
+        a.replans,
     );
     let mut trace = Vec::new();
     let want_trace = a.plot.is_some() || a.csv.is_some();
@@ -545,6 +550,13 @@ fn write_summary(
         1e3 * o.max_leg_ik_error_m,
         o.longest_ik_unreachable_s
     )?;
+    if o.replans > 0 {
+        writeln!(
+            out,
+            "  fell back in the squat and started again {} time(s)",
+            o.replans
+        )?;
+    }
     writeln!(
         out,
         "  simulated {:.2} s in {wall_time_s:.2} s wall time ({ratio:.1}x real time)",

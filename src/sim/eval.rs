@@ -10,7 +10,7 @@
 //! ```json
 //! {"id": 7, "robot": "wolfgang", "fall": "front",
 //!  "params": {"front.time_to_squat_s": 0.6}, "seeds": [1, 2, 3],
-//!  "terrain_cm": 1.0, "randomize": false, "early_termination": true}
+//!  "terrain_cm": 1.0, "randomize": false, "early_termination": true, "replans": 1}
 //! ```
 //!
 //! - `id`: any JSON value, echoed (`null` if absent or if the line is not JSON).
@@ -24,11 +24,14 @@
 //!   overrides the terrain drawn by `randomize`).
 //! - `randomize`: domain randomization drawn from each seed ([`ScenarioOptions::randomized`]).
 //! - `early_termination`: end hopeless attempts early (default true).
+//! - `replans`: how often the engine may start the stand-up again after falling back in its
+//!   squat or rise, 0 to [`MAX_REPLANS`] (default [`FALL_BACK_REPLANS`]; 0 gives the paper's
+//!   single attempt, which is what an optimizer should score).
 //!
 //! A result: `{"id", "ok": true, "robot", "fall", "repetitions": [{"seed", "success",
 //! "time_to_stand_s", "objectives": {"s", "t", "p", "h"}, "reason", "motion",
 //! "self_collision_ticks", "self_collision_bodies", "min_abs_fused_pitch_deg", "max_head_height_m",
-//! "max_leg_ik_error_m", "longest_ik_unreachable_s", "sim_time_s",
+//! "max_leg_ik_error_m", "longest_ik_unreachable_s", "replans", "sim_time_s",
 //! "wall_time_s"}, …], "mean": {"s", "t", "p", "h"}, "success_rate", "wall_time_s"}`, or
 //! `{"id", "ok": false, "error": "…"}` with a message naming the field and value.
 //!
@@ -43,7 +46,7 @@ use serde_json::{Map, Value, json};
 
 use super::WorldOptions;
 use super::scenario::{self, Fall, Outcome, ScenarioOptions, TraceRow};
-use crate::engine::State;
+use crate::engine::{FALL_BACK_REPLANS, State};
 use crate::joints::Role;
 use crate::model::RobotModel;
 use crate::motion::MotionConfig;
@@ -55,9 +58,11 @@ pub const DEFAULT_TERRAIN_CM: f64 = 1.0;
 pub const MAX_TERRAIN_CM: f64 = 5.0;
 /// Most seeds in one `eval` request.
 pub const MAX_SEEDS: usize = 1000;
+/// Most re-plans after falling back that a request may allow.
+pub const MAX_REPLANS: u8 = 3;
 
 /// The fields an `eval` request may have.
-const REQUEST_FIELDS: [&str; 9] = [
+const REQUEST_FIELDS: [&str; 10] = [
     "id",
     "robot",
     "fall",
@@ -67,6 +72,7 @@ const REQUEST_FIELDS: [&str; 9] = [
     "terrain_cm",
     "randomize",
     "early_termination",
+    "replans",
 ];
 
 /// The directory of robot `robot`: `robot` itself if it holds a `robot.toml`, else
@@ -153,14 +159,15 @@ pub fn check_terrain_cm(terrain_cm: f64) -> Result<f64, String> {
 }
 
 /// The options of one attempt: the defaults (or, with `randomize`, the domain randomization
-/// drawn from `seed`), with the given seed, terrain amplitude (if any, in cm) and early
-/// termination.
+/// drawn from `seed`), with the given seed, terrain amplitude (if any, in cm), early
+/// termination and re-plans after falling back.
 pub fn scenario_options(
     fall: Fall,
     seed: u64,
     terrain_cm: Option<f64>,
     randomize: bool,
     early_termination: bool,
+    fall_back_replans: u8,
 ) -> ScenarioOptions {
     let mut opts = if randomize {
         ScenarioOptions::randomized(fall, seed)
@@ -178,12 +185,13 @@ pub fn scenario_options(
         opts.world.terrain_amplitude_m = cm / 100.0;
     }
     opts.early_termination = early_termination;
+    opts.fall_back_replans = fall_back_replans;
     opts
 }
 
 /// The outcome of one attempt as JSON (`success`, `time_to_stand_s`, `objectives`, `reason`,
 /// `motion`, `self_collision_ticks`, `self_collision_bodies`, `min_abs_fused_pitch_deg`, `max_head_height_m`,
-/// `max_leg_ik_error_m`, `longest_ik_unreachable_s`, `sim_time_s`). Non-finite numbers become
+/// `max_leg_ik_error_m`, `longest_ik_unreachable_s`, `replans`, `sim_time_s`). Non-finite numbers become
 /// `null`.
 pub fn outcome_json(o: &Outcome) -> Map<String, Value> {
     let mut m = Map::new();
@@ -215,6 +223,7 @@ pub fn outcome_json(o: &Outcome) -> Map<String, Value> {
         "longest_ik_unreachable_s".into(),
         json!(o.longest_ik_unreachable_s),
     );
+    m.insert("replans".into(), json!(o.replans));
     m.insert("sim_time_s".into(), json!(o.sim_time_s));
     m
 }
@@ -301,6 +310,7 @@ struct Request {
     terrain_cm: f64,
     randomize: bool,
     early_termination: bool,
+    replans: u8,
 }
 
 fn type_name(v: &Value) -> &'static str {
@@ -407,6 +417,16 @@ fn parse_request(obj: &Map<String, Value>) -> Result<Request, String> {
             check_terrain_cm(cm)?
         }
     };
+    let replans = match obj.get("replans") {
+        None => FALL_BACK_REPLANS,
+        Some(v) => v
+            .as_u64()
+            .filter(|n| *n <= u64::from(MAX_REPLANS))
+            .and_then(|n| u8::try_from(n).ok())
+            .ok_or_else(|| {
+                format!("replans: expected an integer from 0 to {MAX_REPLANS}, got {v}")
+            })?,
+    };
     Ok(Request {
         robot,
         fall,
@@ -415,6 +435,7 @@ fn parse_request(obj: &Map<String, Value>) -> Result<Request, String> {
         terrain_cm,
         randomize: boolean("randomize", false)?,
         early_termination: boolean("early_termination", true)?,
+        replans,
     })
 }
 
@@ -437,6 +458,7 @@ fn evaluate(req: &Request, cache: &mut RobotCache) -> Result<Map<String, Value>,
             Some(req.terrain_cm),
             req.randomize,
             req.early_termination,
+            req.replans,
         );
         let t0 = Instant::now();
         let o = scenario::run(model, &params, &opts, None)
@@ -546,6 +568,12 @@ mod tests {
         assert!(e.contains("seeds"), "{e}");
         let e = error_of(r#"{"robot": "wolfgang", "fall": "front", "terrain_cm": 7}"#);
         assert!(e.contains("terrain_cm") && e.contains('7'), "{e}");
+        for bad in ["4", "-1", "1.5", "\"one\""] {
+            let e = error_of(&format!(
+                r#"{{"robot": "wolfgang", "fall": "front", "replans": {bad}}}"#
+            ));
+            assert!(e.contains("replans") && e.contains(bad), "{e}");
+        }
         let e = error_of(r#"{"robot": "wolfgang", "fall": "front", "sede": [1]}"#);
         assert!(e.contains("\"sede\""), "{e}");
         let e = error_of(r#"{"fall": "front"}"#);
@@ -588,12 +616,13 @@ mod tests {
 
     #[test]
     fn options_follow_the_request() {
-        let o = scenario_options(Fall::Back, 9, Some(2.0), false, false);
+        let o = scenario_options(Fall::Back, 9, Some(2.0), false, false, 0);
         assert_eq!(o.fall, Fall::Back);
         assert_eq!(o.world.seed, 9);
         assert!((o.world.terrain_amplitude_m - 0.02).abs() < 1e-12);
         assert!(!o.early_termination);
-        let r = scenario_options(Fall::Left, 4, None, true, true);
+        assert_eq!(o.fall_back_replans, 0);
+        let r = scenario_options(Fall::Left, 4, None, true, true, FALL_BACK_REPLANS);
         assert_eq!(r, ScenarioOptions::randomized(Fall::Left, 4));
         assert!(check_terrain_cm(-0.1).is_err() && check_terrain_cm(f64::NAN).is_err());
     }

@@ -22,7 +22,7 @@ use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
 use super::servo::ServoCommand;
 use super::world::{FrameName, SimWorld};
 use super::{SimError, SplitMix64, WorldOptions};
-use crate::engine::{Command, Direction, Engine, Input, State};
+use crate::engine::{Command, Direction, Engine, FALL_BACK_REPLANS, Input, State};
 use crate::joints::JointArray;
 use crate::model::RobotModel;
 use crate::motion::{Motion, MotionParams};
@@ -119,6 +119,10 @@ pub struct ScenarioOptions {
     pub pushes: Vec<Push>,
     /// End hopeless attempts early.
     pub early_termination: bool,
+    /// How often the engine may start the stand-up again after falling back in its squat or
+    /// rise ([`Engine::set_fall_back_replans`]; default [`FALL_BACK_REPLANS`], 0: the paper's
+    /// single attempt). Every re-plan counts in the same 10 s.
+    pub fall_back_replans: u8,
 }
 
 impl Default for ScenarioOptions {
@@ -130,6 +134,7 @@ impl Default for ScenarioOptions {
             settle_s: 1.5,
             pushes: Vec::new(),
             early_termination: true,
+            fall_back_replans: FALL_BACK_REPLANS,
         }
     }
 }
@@ -274,6 +279,9 @@ pub struct Outcome {
     pub max_leg_ik_error_m: f64,
     /// Longest stretch with a leg out of reach ([`crate::engine::IkReport::unreachable`]), s.
     pub longest_ik_unreachable_s: f64,
+    /// Times the engine started the stand-up again after falling back
+    /// ([`ScenarioOptions::fall_back_replans`]): 0 means the first motion decided it.
+    pub replans: u8,
 }
 
 /// One control tick of an attempt, for plots and CSV.
@@ -319,6 +327,7 @@ pub fn run(
     opts.validate()?;
     let mut world = SimWorld::new(model, &opts.world)?;
     let mut engine = Engine::new(model, *params);
+    engine.set_fall_back_replans(opts.fall_back_replans);
     let stance = engine.stance_joints();
     world.set_pose(
         opts.fall
@@ -343,9 +352,9 @@ pub fn run(
         }
     };
     engine.tick(&input(&world, start_ns));
-    let mut m = Measure::new(params);
+    let mut m = Measure::new(params, opts.fall_back_replans);
     if engine.command(Command::StandUp(Direction::Auto)).is_err() {
-        return Ok(m.finish(Reason::Rejected, &world, None, 0.0));
+        return Ok(m.finish(Reason::Rejected, &world, engine.output(), 0.0));
     }
     let max_ticks = (MAX_ATTEMPT_S * opts.control_rate_hz).round() as u64;
     let mut pushes = opts.pushes.clone();
@@ -386,11 +395,10 @@ pub fn run(
         }
         let plan_end = engine.plan().map_or(0.0, |p| p.duration_s());
         if let Some(reason) = m.verdict(t_s, &out, plan_end, opts.early_termination) {
-            return Ok(m.finish(reason, &world, out.motion, t_s));
+            return Ok(m.finish(reason, &world, &out, t_s));
         }
     }
-    let motion = engine.output().motion;
-    Ok(m.finish(Reason::Timeout, &world, motion, MAX_ATTEMPT_S))
+    Ok(m.finish(Reason::Timeout, &world, engine.output(), MAX_ATTEMPT_S))
 }
 
 /// What one tick showed.
@@ -418,10 +426,12 @@ struct Measure {
     longest_unreachable_s: f64,
     max_leg_ik_error_m: f64,
     has_risen: bool,
+    /// The engine's re-plan budget: falling back ends the attempt only once it is spent.
+    fall_back_replans: u8,
 }
 
 impl Measure {
-    fn new(params: &MotionParams) -> Measure {
+    fn new(params: &MotionParams, fall_back_replans: u8) -> Measure {
         Measure {
             stance_height_m: params.stance.trunk_height_m,
             min_abs_pitch_rad: f64::INFINITY,
@@ -434,6 +444,7 @@ impl Measure {
             longest_unreachable_s: 0.0,
             max_leg_ik_error_m: 0.0,
             has_risen: false,
+            fall_back_replans,
         }
     }
 
@@ -503,7 +514,8 @@ impl Measure {
             return None;
         }
         let lying = out.lying.is_some() && out.lying != Some(Direction::Auto);
-        if self.has_risen && lying {
+        let replan_left = out.state == State::StandingUp && out.replans < self.fall_back_replans;
+        if self.has_risen && lying && !replan_left {
             return Some(Reason::FellBack);
         }
         if self
@@ -531,7 +543,7 @@ impl Measure {
         &self,
         reason: Reason,
         world: &SimWorld,
-        motion: Option<Motion>,
+        out: &crate::engine::Output,
         t_end_s: f64,
     ) -> Outcome {
         let sim_time_s = world.time_s();
@@ -561,13 +573,14 @@ impl Measure {
             },
             reason,
             sim_time_s,
-            motion,
+            motion: out.motion,
             self_collision_ticks: self.self_collision_ticks,
             self_collision_bodies,
             min_abs_fused_pitch_deg,
             max_head_height_m: self.max_head_m,
             max_leg_ik_error_m: self.max_leg_ik_error_m,
             longest_ik_unreachable_s: self.longest_unreachable_s,
+            replans: out.replans,
         }
     }
 }
