@@ -96,7 +96,7 @@ fn sigmaban_stands_up_from_the_front() {
     assert_eq!(out.motion, Some(upright::motion::Motion::Front));
 }
 
-/// Darwin on seed 9's 1 cm terrain falls back in its squat (the push does not carry the trunk
+/// Darwin on seed 13's 1 cm terrain falls back in its squat (the push does not carry the trunk
 /// over the feet). As a single attempt that is a failure; with the default re-plan the engine
 /// starts the back motion again from where the robot lies, and it stands up within the 10 s.
 #[test]
@@ -107,7 +107,7 @@ fn a_robot_that_falls_back_in_its_squat_starts_again_and_stands_up() {
         fall_back_replans: 0,
         ..ScenarioOptions::default()
     };
-    opts.world.seed = 9;
+    opts.world.seed = 13;
     opts.world.terrain_amplitude_m = 0.01;
     let single = run(&model, &motions.params(), &opts, None).unwrap();
     assert!(!single.success, "{single:?}");
