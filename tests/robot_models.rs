@@ -148,12 +148,23 @@ fn standing_pose_puts_flat_feet_below_the_trunk() {
         let q = engine.stance_joints();
         let f = model.kinematics.frames(&q);
         let p = motions.params();
+        // The stance keyframe: each sole at (−trunk_x_final, ±d/2, −trunk_height) in the base
+        // frame, pitched by −trunk_pitch (a trunk leaning forward over flat feet).
+        let flat = nalgebra::UnitQuaternion::from_euler_angles(0.0, -p.stance.trunk_pitch_rad, 0.0);
         for sole in [f.left_sole, f.right_sole] {
             assert!(
                 (sole.translation.z + p.stance.trunk_height_m).abs() < 1e-6,
                 "{robot}"
             );
-            assert!(sole.rotation.angle() < 1e-6, "{robot}: sole not flat");
+            assert!(
+                (sole.translation.x + p.stance.trunk_x_final_m).abs() < 1e-6,
+                "{robot}: sole at x = {}",
+                sole.translation.x
+            );
+            assert!(
+                sole.rotation.angle_to(&flat) < 1e-6,
+                "{robot}: sole not flat under the trunk's pitch"
+            );
         }
         let d = (f.left_sole.translation.vector - f.right_sole.translation.vector).norm();
         assert!(
