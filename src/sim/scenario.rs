@@ -4,8 +4,11 @@
 //! settle it for [`ScenarioOptions::settle_s`], then runs the same [`Engine`] as the daemon at the
 //! control rate with `StandUp(Auto)`: the engine picks the motion from the IMU. It ends when the
 //! robot has stood still long enough to be judged, after 10 s, or early when the attempt is
-//! hopeless (it fell back, the head stayed too low, a leg was out of reach too long: more than a
-//! quarter of its length from its target, [`crate::engine::LEG_OUT_OF_REACH_FRACTION`]).
+//! hopeless (it fell back with no re-plan left, the head stayed too low, a leg was out of reach
+//! too long: more than a quarter of its length from its target,
+//! [`crate::engine::LEG_OUT_OF_REACH_FRACTION`]). A fall back in the squat or rise is followed
+//! by the engine's re-plan while [`ScenarioOptions::fall_back_replans`] allows one, within the
+//! same 10 s.
 //!
 //! Success: trunk upright (|fused pitch|, |fused roll| < 20°), base at least 0.8 × the stance
 //! trunk height above the ground, only the soles touching, and angular velocity below
