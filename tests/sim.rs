@@ -1,7 +1,7 @@
 //! Scenario runs are deterministic: the same robot, parameters and options give bit-identical
 //! traces and outcomes; another seed gives another run. Wolfgang stands up from front and back,
 //! Sigmaban from the front; the outcome reports the legs' IK misses and the bodies that touched;
-//! a robot that falls back in its squat starts again.
+//! a robot that falls back in its squat starts again; a robot standing on terrain comes to rest.
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
 
 mod common;
@@ -96,7 +96,25 @@ fn sigmaban_stands_up_from_the_front() {
     assert_eq!(out.motion, Some(upright::motion::Motion::Front));
 }
 
-/// Darwin on seed 13's 1 cm terrain falls back in its squat (the push does not carry the trunk
+/// Darwin stands up from the front on seed 36's 1 cm terrain and then stands still. With rapier's
+/// contact recycling on, its feet chattered on the height field (|ω| 0.05–0.3 rad/s) and the
+/// attempt timed out standing.
+#[test]
+fn a_robot_standing_on_terrain_comes_to_rest() {
+    let (model, motions) = common::load("darwin");
+    let mut opts = ScenarioOptions {
+        fall: Fall::Front,
+        ..ScenarioOptions::default()
+    };
+    opts.world.seed = 36;
+    opts.world.terrain_amplitude_m = 0.01;
+    let out = run(&model, &motions.params(), &opts, None).unwrap();
+    assert!(out.success, "{out:?}");
+    assert_eq!(out.replans, 0, "{out:?}");
+    assert!(out.time_to_stand_s < 6.0, "{out:?}");
+}
+
+/// Darwin on seed 135's 1 cm terrain falls back in its squat (the push does not carry the trunk
 /// over the feet). As a single attempt that is a failure; with the default re-plan the engine
 /// starts the back motion again from where the robot lies, and it stands up within the 10 s.
 #[test]
@@ -107,7 +125,7 @@ fn a_robot_that_falls_back_in_its_squat_starts_again_and_stands_up() {
         fall_back_replans: 0,
         ..ScenarioOptions::default()
     };
-    opts.world.seed = 13;
+    opts.world.seed = 135;
     opts.world.terrain_amplitude_m = 0.01;
     let single = run(&model, &motions.params(), &opts, None).unwrap();
     assert!(!single.success, "{single:?}");
@@ -117,9 +135,9 @@ fn a_robot_that_falls_back_in_its_squat_starts_again_and_stands_up() {
     assert!(again.success, "{again:?}");
     assert_eq!(again.replans, 1, "{again:?}");
     assert_eq!(again.motion, Some(upright::motion::Motion::Back));
-    // The failed push took about 2 s and the whole back motion takes about 3.4 s more.
+    // The failed push took about 2 s and the whole back motion takes about 2.9 s more.
     assert!(
-        again.time_to_stand_s > 5.0 && again.time_to_stand_s < 10.0,
+        again.time_to_stand_s > 4.5 && again.time_to_stand_s < 10.0,
         "{again:?}"
     );
 }

@@ -611,6 +611,12 @@ impl SimWorld {
         physics.gravity = Vector::new(0.0, 0.0, -GRAVITY_M_S2 as f32);
         physics.integration_parameters.dt = (opts.dt_s / f64::from(opts.substeps)) as f32;
         physics.integration_parameters.num_solver_iterations = opts.solver_iterations as usize;
+        // rapier's contact recycling keeps a pair's contact points while its relative pose drifts
+        // less than ~5 cm (a speed-up meant for resting stacks). A foot standing on the height
+        // field then chattered between stale and fresh points: Darwin, standing after its
+        // stand-up, kept |ω| at 0.05–0.3 rad/s until its attempts timed out (3 front and 2 back
+        // timeouts in seeds 0–49 on 1 cm terrain, none with fresh contacts every step).
+        physics.integration_parameters.contact_recycling = false;
         physics
             .integration_parameters
             .normalized_prediction_distance = opts.contact_prediction_m as f32;
