@@ -1,7 +1,7 @@
 //! Every motion of every robot, run through the engine from the robot's measured pose: goals are
 //! finite, within joint limits and never faster than their servos' no-load speed over the whole
 //! motion; standing and seated poses are reached; the hands of the symmetric motions move as
-//! mirror images at any control rate, and Darwin's joint goals do exactly.
+//! mirror images at any control rate, and Darwin's joint goals do to rounding.
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
 
 mod common;
@@ -297,7 +297,10 @@ fn the_hands_of_the_symmetric_motions_move_as_mirror_images_at_any_control_rate(
 /// Darwin-OP's kinematics are exact mirror images and the engine narrows its joint ranges to
 /// mirror images (`RobotModel::motion_limits`), so every joint goal of its front and back
 /// motions must mirror its partner's. With the published ranges, which do not mirror, the back
-/// motion's elbows ended 1.34 rad from mirror images.
+/// motion's elbows ended 1.34 rad from mirror images. The bound allows rounding, not another
+/// branch: each tick's IK starts from the previous goals, so the two chains' rounding differences
+/// add up over a motion (up to 3.7e-9 rad in the back motion's rise, where the targets are 0.7 mm
+/// out of reach in this test's lying-trunk input).
 #[test]
 fn darwins_symmetric_motions_have_mirror_image_joint_goals() {
     let (model, motions) = common::load("darwin");
@@ -324,7 +327,7 @@ fn darwins_symmetric_motions_have_mirror_image_joint_goals() {
             for &(l, r, sign) in &pairs {
                 let (gl, gr) = (out.goals_rad[l], out.goals_rad[r]);
                 assert!(
-                    (gl - sign * gr).abs() < 1e-9,
+                    (gl - sign * gr).abs() < 1e-8,
                     "{motion:?} at {:.3} s ({}): {l:?} {gl:.6} rad, {r:?} {gr:.6} rad",
                     t as f64 * 1e-9,
                     out.phase_name
