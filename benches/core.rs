@@ -146,7 +146,7 @@ fn report(name: &str, errors: &[(f64, f64)]) {
     let (p_med, p_max) = stats(errors.iter().map(|e| e.0).collect());
     let (r_med, r_max) = stats(errors.iter().map(|e| e.1).collect());
     eprintln!(
-        "accuracy {name:>14}: {ok}/{} within 1e-6 m and 1e-6 rad; position error median {p_med:.2e} m, max {p_max:.2e} m; \
+        "accuracy {name:>20}: {ok}/{} within 1e-6 m and 1e-6 rad; position error median {p_med:.2e} m, max {p_max:.2e} m; \
          orientation error median {r_med:.2e} rad, max {r_max:.2e} rad",
         errors.len()
     );
@@ -170,7 +170,7 @@ fn from_k(iso: &kna::Isometry3<f64>) -> Isometry3<f64> {
     )
 }
 
-/// The `k` chain base → left sole of Wolfgang, with the maps between its joint order and ours.
+/// The `k` chain base → left sole of a robot, with the maps between its joint order and ours.
 struct KLeg {
     arm: k::SerialChain<f64>,
     /// `k_index[i]` = position in k's joint vector of our i-th leg joint.
@@ -250,42 +250,48 @@ impl KLeg {
     }
 }
 
+/// k's stopping tolerances (position m, orientation rad): its usual 1e-6, and 1e-10, nearer our
+/// accuracy (about 1e-13 m), at which it still converges where it does at 1e-6.
+const K_TOLERANCES: [(&str, f64); 2] = [("", 1e-6), ("_tol1e-10", 1e-10)];
+
 fn bench_k_leg(c: &mut Criterion) {
-    let (model, _) = load("wolfgang");
-    let leg = model.kinematics.left_leg;
-    let leg_targets = targets(leg.chain(), 1);
-    let kl = KLeg::new(&model, &leg);
-    let solver = k::JacobianIkSolver::new(1e-6, 1e-6, 0.5, 100);
-    let k_targets: Vec<kna::Isometry3<f64>> =
-        leg_targets.iter().map(|t| kl.base_in_k * to_k(t)).collect();
-
-    let ours: Vec<(f64, f64)> = leg_targets
-        .iter()
-        .map(|t| leg_error(&leg, &leg.solve(t).q_rad, t))
-        .collect();
-    let mut converged = 0;
-    let theirs: Vec<(f64, f64)> = leg_targets
-        .iter()
-        .zip(&k_targets)
-        .map(|(t, tk)| {
-            converged += usize::from(kl.solve(&solver, tk));
-            leg_error(&leg, &kl.q_ours(), t)
-        })
-        .collect();
-    eprintln!(
-        "accuracy: wolfgang left leg, {TARGETS} targets; k reported convergence on {converged}/{TARGETS}"
-    );
-    report("ours", &ours);
-    report("k jacobian", &theirs);
-
     let mut group = c.benchmark_group("ik");
-    let mut i = 0;
-    group.bench_function("leg_wolfgang_k_jacobian", |b| {
-        b.iter(|| {
-            i = (i + 1) & (TARGETS - 1);
-            black_box(kl.solve(&solver, black_box(&k_targets[i])))
-        })
-    });
+    for robot in ROBOTS {
+        let (model, _) = load(robot);
+        let leg = model.kinematics.left_leg;
+        let leg_targets = targets(leg.chain(), 1);
+        let kl = KLeg::new(&model, &leg);
+        let k_targets: Vec<kna::Isometry3<f64>> =
+            leg_targets.iter().map(|t| kl.base_in_k * to_k(t)).collect();
+        let ours: Vec<(f64, f64)> = leg_targets
+            .iter()
+            .map(|t| leg_error(&leg, &leg.solve(t).q_rad, t))
+            .collect();
+        report(&format!("{robot} ours"), &ours);
+        for (suffix, tolerance) in K_TOLERANCES {
+            let solver = k::JacobianIkSolver::new(tolerance, tolerance, 0.5, 100);
+            let mut converged = 0;
+            let theirs: Vec<(f64, f64)> = leg_targets
+                .iter()
+                .zip(&k_targets)
+                .map(|(t, tk)| {
+                    converged += usize::from(kl.solve(&solver, tk));
+                    leg_error(&leg, &kl.q_ours(), t)
+                })
+                .collect();
+            eprintln!(
+                "accuracy: {robot} left leg, {TARGETS} targets; k (tolerance {tolerance:e}) reported convergence on {converged}/{TARGETS}"
+            );
+            report(&format!("{robot} k {tolerance:e}"), &theirs);
+            let mut i = 0;
+            group.bench_function(format!("leg_{robot}_k_jacobian{suffix}"), |b| {
+                b.iter(|| {
+                    i = (i + 1) & (TARGETS - 1);
+                    black_box(kl.solve(&solver, black_box(&k_targets[i])))
+                })
+            });
+        }
+    }
     group.finish();
 }
 

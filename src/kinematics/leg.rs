@@ -12,10 +12,10 @@
 //! Newton step from the previous goals. Every residual evaluation also yields the chain state
 //! the next Jacobian is built from (one forward pass per Newton step).
 //!
-//! RT contract: allocation-free, bounded work (at most [`YAW_ITERATIONS`] closed-form passes and
-//! [`PLANAR_YAW_STEPS`] scalar steps per seed, plus [`NEWTON_STEPS`] damped Newton steps), never
-//! panics, always returns joint angles within limits; unreachable targets get the closest
-//! solution found and `reachable = false`.
+//! RT contract: allocation-free, bounded work (at most [`YAW_ITERATIONS`] closed-form passes,
+//! [`PLANAR_YAW_STEPS`] secant and [`BRACKETED_YAW_STEPS`] bracketed scalar steps per seed, plus
+//! [`NEWTON_STEPS`] damped Newton steps), never panics, always returns joint angles within
+//! limits; unreachable targets get the closest solution found and `reachable = false`.
 
 use nalgebra::{Isometry3, Point3, Unit, UnitQuaternion, Vector3};
 
@@ -32,8 +32,13 @@ pub const YAW_ITERATIONS: usize = 6;
 const YAW_SETTLED_RAD: f64 = 1e-7;
 /// Most secant steps on the pitch-plane condition for an offset hip yaw.
 pub const PLANAR_YAW_STEPS: usize = 10;
+/// Most steps of the bracketed search for the pitch-plane yaw (when the secant fails).
+pub const BRACKETED_YAW_STEPS: usize = 40;
 /// Secant step of the pitch-plane yaw below which it counts as settled, rad.
 const PLANAR_YAW_SETTLED_RAD: f64 = 1e-10;
+/// Largest pitch-plane residual at a settled bracketed root, m (beyond: a jump of the
+/// condition, not a root).
+const PLANAR_YAW_ROOT_RESIDUAL_M: f64 = 1e-8;
 /// Largest distance of the pitch-plane yaw from its starting point, rad (beyond: a wrong root).
 const MAX_PLANAR_YAW_SHIFT_RAD: f64 = 1.5;
 /// Largest secant step accepted beyond the fixed-point step, rad (else the latter is taken).
@@ -320,13 +325,14 @@ impl LegIk {
         best
     }
 
-    /// The hip yaw from the pitch-plane condition, by secant steps from `initial_yaw` (a step
-    /// costs one `sin_cos` and a few dozen flops, a closed-form pass about twenty transcendental
-    /// calls). The pitch axis n keeps its q = 0 angles to the hip roll axis (moved by the yaw
-    /// only) and to the ankle roll axis (fixed by the target), which gives n for a yaw; and
-    /// n · (A − H) keeps its q = 0 value, with H moved by the yaw only: one scalar equation.
+    /// The hip yaw from the pitch-plane condition, by secant steps from `initial_yaw`, else by
+    /// a bracketed search over the joint range (a step costs one `sin_cos` and a few dozen
+    /// flops, a closed-form pass about twenty transcendental calls). The pitch axis n keeps its
+    /// q = 0 angles to the hip roll axis (moved by the yaw only) and to the ankle roll axis
+    /// (fixed by the target), which gives n for a yaw; and n · (A − H) keeps its q = 0 value,
+    /// with H moved by the yaw only: one scalar equation.
     /// Exact for exactly parallel pitch axes; otherwise the closed-form passes that follow
-    /// settle the rest. Returns `initial_yaw` when the steps fail or leave the plausible range.
+    /// settle the rest. Returns `initial_yaw` when both searches fail.
     fn planar_yaw(&self, g: &Isometry3<f64>, ankle_target: &Vector3<f64>, initial_yaw: f64) -> f64 {
         let s = &self.chain.screws;
         let [k2, k6, c] = self.pitch_invariants;
@@ -353,22 +359,16 @@ impl LegIk {
             let n = base + cross * gamma.copysign(side);
             n.dot(&(ankle_target - hip)) - c
         };
-        let (mut y0, mut y1) = (initial_yaw, initial_yaw + 1e-3);
-        let (mut f0, mut f1) = (f(y0), f(y1));
-        for _ in 0..PLANAR_YAW_STEPS {
-            let y2 = y1 - f1 * (y1 - y0) / (f1 - f0);
-            if !y2.is_finite() || (y2 - initial_yaw).abs() > MAX_PLANAR_YAW_SHIFT_RAD {
-                return initial_yaw;
-            }
-            // Superlinear: the step just taken bounds the error of the previous iterate, so
-            // the new one is far closer still.
-            if (y2 - y1).abs() < PLANAR_YAW_SETTLED_RAD {
-                return y2;
-            }
-            (y0, f0, y1) = (y1, f1, y2);
-            f1 = f(y1);
+        // The secant from the start usually settles in a few steps. Started on a flat stretch
+        // of f it can leave the joint range or find a root beyond it; over the range f then
+        // mostly changes sign once, and a bracketed search finds that root.
+        let (lower, upper) = (s[0].lower_rad, s[0].upper_rad);
+        match secant_root(&f, initial_yaw) {
+            Some(yaw) if (lower..=upper).contains(&yaw) => yaw,
+            outside => bracketed_root(&f, lower, upper)
+                .or(outside)
+                .unwrap_or(initial_yaw),
         }
-        y1
     }
 
     /// Knee, ankle, then hip from the current hip-yaw estimate; the returned yaw is the one the
@@ -470,6 +470,67 @@ struct Branch {
     hip: usize,
 }
 
+/// A root of `f` by secant steps from `start`: `None` if a step is undefined, moves more than
+/// [`MAX_PLANAR_YAW_SHIFT_RAD`] from the start, or the steps run out first.
+fn secant_root(f: &impl Fn(f64) -> f64, start: f64) -> Option<f64> {
+    let (mut y0, mut y1) = (start, start + 1e-3);
+    let (mut f0, mut f1) = (f(y0), f(y1));
+    for _ in 0..PLANAR_YAW_STEPS {
+        let y2 = y1 - f1 * (y1 - y0) / (f1 - f0);
+        if !y2.is_finite() || (y2 - start).abs() > MAX_PLANAR_YAW_SHIFT_RAD {
+            return None;
+        }
+        // Superlinear: the step just taken bounds the error of the previous iterate, so the
+        // new one is far closer still.
+        if (y2 - y1).abs() < PLANAR_YAW_SETTLED_RAD {
+            return Some(y2);
+        }
+        (y0, f0, y1) = (y1, f1, y2);
+        f1 = f(y1);
+    }
+    None
+}
+
+/// A root of `f` in `[lower, upper]` by the Illinois variant of regula falsi (superlinear, and
+/// never leaves the bracket): `None` if `f` has the same sign at both ends, the steps run out,
+/// or the bracket closes on a jump of `f` rather than a root.
+fn bracketed_root(f: &impl Fn(f64) -> f64, lower: f64, upper: f64) -> Option<f64> {
+    let (mut a, mut fa, mut b, mut fb) = (lower, f(lower), upper, f(upper));
+    let ends = fa * fb;
+    if ends.is_nan() || ends >= 0.0 {
+        return None;
+    }
+    // Which end the last step replaced: a second step on the same side halves the other end's
+    // value, so that end moves too.
+    let mut last_replaced_b = None;
+    let mut x_prev = f64::NAN;
+    for _ in 0..BRACKETED_YAW_STEPS {
+        let x = (a * fb - b * fa) / (fb - fa);
+        let fx = f(x);
+        if !fx.is_finite() {
+            return None;
+        }
+        if (x - x_prev).abs() < PLANAR_YAW_SETTLED_RAD || fx == 0.0 {
+            return (fx.abs() < PLANAR_YAW_ROOT_RESIDUAL_M).then_some(x);
+        }
+        if fx * fb > 0.0 {
+            (b, fb) = (x, fx);
+            if last_replaced_b == Some(true) {
+                fa *= 0.5;
+            }
+            last_replaced_b = Some(true);
+        } else {
+            (a, fa) = (x, fx);
+            if last_replaced_b == Some(false) {
+                fb *= 0.5;
+            }
+            last_replaced_b = Some(false);
+        }
+        x_prev = x;
+    }
+    None
+}
+
 /// The smallest and largest hip-to-ankle distance over the knee's range, widened by `slack`.
 fn knee_reach(
     knee: &super::chain::Screw,
@@ -536,5 +597,39 @@ fn from_residual(q_rad: [f64; 6], r: &[f64; 6]) -> IkSolution<6> {
         position_error_m,
         orientation_error_rad,
         reachable: position_error_m <= REACH_TOLERANCE && orientation_error_rad <= REACH_TOLERANCE,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Like the pitch-plane condition of many targets: flat far from its root, steep near it.
+    fn sigmoid(x: f64) -> f64 {
+        (20.0 * (x - 0.3)).tanh()
+    }
+
+    #[test]
+    fn the_secant_settles_near_a_root_and_gives_up_on_a_flat_stretch() {
+        let near = secant_root(&sigmoid, 0.32).expect("converges from near the root");
+        assert!((near - 0.3).abs() < 1e-9, "root {near}");
+        assert_eq!(secant_root(&sigmoid, -1.4), None);
+    }
+
+    #[test]
+    fn the_bracketed_search_finds_the_root_the_secant_misses() {
+        let root = bracketed_root(&sigmoid, -1.571, 1.571).expect("sign change in range");
+        assert!((root - 0.3).abs() < 1e-9, "root {root}");
+        let shifted = |x: f64| sigmoid(x) + 0.5;
+        let root = bracketed_root(&shifted, -1.571, 1.571).expect("sign change in range");
+        assert!(shifted(root).abs() < 1e-8, "residual {}", shifted(root));
+    }
+
+    #[test]
+    fn the_bracketed_search_rejects_no_sign_change_and_a_jump() {
+        assert_eq!(bracketed_root(&|x: f64| x * x + 0.1, -1.0, 1.0), None);
+        let jump = |x: f64| if x < 0.3 { -1.0 } else { 1.0 };
+        assert_eq!(bracketed_root(&jump, -1.571, 1.571), None);
+        assert_eq!(bracketed_root(&|_: f64| f64::NAN, -1.0, 1.0), None);
     }
 }
