@@ -47,6 +47,9 @@ pub const EXTRA_SIDE_ROLLS: u8 = 2;
 /// in a stabilized phase (the squat or the rise: the push did not carry the trunk over the
 /// feet). See [`Engine::set_fall_back_replans`].
 pub const FALL_BACK_REPLANS: u8 = 1;
+/// Most re-plans a configuration may ask for (the simulator's `--replans`, eval's `replans`,
+/// the daemon's `fall_back_replans`): each costs a whole motion, and three fill a 10 s attempt.
+pub const MAX_FALL_BACK_REPLANS: u8 = 3;
 
 /// Measurements for one tick.
 #[derive(Debug, Clone, Copy, PartialEq)]

@@ -275,3 +275,28 @@ proptest! {
         }
     }
 }
+
+#[test]
+fn the_configured_re_plan_budget_reaches_the_engine() {
+    // The trunk never rises, so every stabilized phase finds the robot lying: an attempt
+    // re-plans exactly as often as its budget allows.
+    for budget in [0, 1, 2] {
+        let mut f = Fake::new(Behaviour {
+            fall_back_replans: budget,
+            ..Behaviour::default()
+        });
+        let (mut most_replans, mut started) = (0, false);
+        for _ in 0..20_000 {
+            f.tick(lying_front());
+            let out = f.sup.engine_output();
+            if out.state == State::StandingUp {
+                started = true;
+                most_replans = most_replans.max(out.replans);
+            } else if started {
+                break;
+            }
+        }
+        assert!(started, "budget {budget}: no stand-up started");
+        assert_eq!(most_replans, budget, "budget {budget}");
+    }
+}

@@ -407,7 +407,7 @@ struct SimArgs {
     no_early_termination: bool,
     /// How often the engine may start the stand-up again when the robot falls back in its
     /// squat or rise (0: the paper's single attempt).
-    #[arg(long, default_value_t = upright::engine::FALL_BACK_REPLANS, value_parser = clap::value_parser!(u8).range(0..=i64::from(eval::MAX_REPLANS)))]
+    #[arg(long, default_value_t = upright::engine::FALL_BACK_REPLANS, value_parser = clap::value_parser!(u8).range(0..=i64::from(upright::engine::MAX_FALL_BACK_REPLANS)))]
     replans: u8,
     /// Print one JSON object instead of the summary.
     #[arg(long)]

@@ -120,6 +120,7 @@ const BEHAVIOUR: &[&str] = &[
     "attempt_timeout_s",
     "safe_hold_stiffness",
     "shutdown_timeout_s",
+    "fall_back_replans",
 ];
 const WATCHDOG: &[&str] = &[
     "stale_ms",
@@ -354,6 +355,12 @@ impl DaemonConfig {
             attempt_timeout_s: s.number("attempt_timeout_s", 1.0, 60.0, d.attempt_timeout_s),
             safe_hold_stiffness: s.number("safe_hold_stiffness", 0.0, 1.0, d.safe_hold_stiffness),
             shutdown_timeout_s: s.number("shutdown_timeout_s", 0.1, 60.0, d.shutdown_timeout_s),
+            fall_back_replans: s.integer(
+                "fall_back_replans",
+                0,
+                i64::from(crate::engine::MAX_FALL_BACK_REPLANS),
+                i64::from(d.fall_back_replans),
+            ) as u8,
         };
 
         let d = WatchdogLimits::default();
@@ -585,7 +592,7 @@ mod tests {
     #[test]
     fn every_problem_is_named() {
         let e = parse(
-            "[daemon]\nrate_hz = 5\nspeed = 3\nclock_slowdown = 0\n[behaviour]\nmax_retries = -1\n[sim]\nfall = \"up\"\n[sim.faults]\nfreeze_joint = \"elbow\"\n[extra]\n",
+            "[daemon]\nrate_hz = 5\nspeed = 3\nclock_slowdown = 0\n[behaviour]\nmax_retries = -1\nfall_back_replans = 4\n[sim]\nfall = \"up\"\n[sim.faults]\nfreeze_joint = \"elbow\"\n[extra]\n",
         )
         .expect_err("bad config");
         let text = e.to_string();
@@ -594,6 +601,7 @@ mod tests {
             "daemon.speed",
             "daemon.clock_slowdown",
             "behaviour.max_retries",
+            "behaviour.fall_back_replans",
             "sim.fall",
             "\"up\"",
             "sim.faults.freeze_joint",
@@ -601,6 +609,6 @@ mod tests {
         ] {
             assert!(text.contains(needle), "{needle} missing in:\n{text}");
         }
-        assert_eq!(e.0.len(), 7, "{text}");
+        assert_eq!(e.0.len(), 8, "{text}");
     }
 }

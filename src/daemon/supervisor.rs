@@ -63,6 +63,10 @@ pub struct Behaviour {
     pub safe_hold_stiffness: f64,
     /// Longest safe shutdown (sit down, then limp), s (default 6).
     pub shutdown_timeout_s: f64,
+    /// Fresh plans of a stand-up from the measured pose when the robot lies again in its squat
+    /// or rise, within the same attempt (default [`engine::FALL_BACK_REPLANS`]; 0: the attempt
+    /// runs to its end, then the retries above apply).
+    pub fall_back_replans: u8,
 }
 
 impl Default for Behaviour {
@@ -77,6 +81,7 @@ impl Default for Behaviour {
             attempt_timeout_s: 15.0,
             safe_hold_stiffness: 0.3,
             shutdown_timeout_s: 6.0,
+            fall_back_replans: engine::FALL_BACK_REPLANS,
         }
     }
 }
@@ -161,7 +166,8 @@ impl Supervisor {
         behaviour: Behaviour,
         limits: WatchdogLimits,
     ) -> Supervisor {
-        let engine = Engine::new(model, params);
+        let mut engine = Engine::new(model, params);
+        engine.set_fall_back_replans(behaviour.fall_back_replans);
         let stance = engine.stance_joints();
         Supervisor {
             engine,

@@ -25,7 +25,7 @@
 //! - `randomize`: domain randomization drawn from each seed ([`ScenarioOptions::randomized`]).
 //! - `early_termination`: end hopeless attempts early (default true).
 //! - `replans`: how often the engine may start the stand-up again after falling back in its
-//!   squat or rise, 0 to [`MAX_REPLANS`] (default [`FALL_BACK_REPLANS`]; 0 gives the paper's
+//!   squat or rise, 0 to [`MAX_FALL_BACK_REPLANS`] (default [`FALL_BACK_REPLANS`]; 0 gives the paper's
 //!   single attempt, which is what an optimizer should score).
 //!
 //! A result: `{"id", "ok": true, "robot", "fall", "repetitions": [{"seed", "success",
@@ -46,7 +46,7 @@ use serde_json::{Map, Value, json};
 
 use super::WorldOptions;
 use super::scenario::{self, Fall, Outcome, ScenarioOptions, TraceRow};
-use crate::engine::{FALL_BACK_REPLANS, State};
+use crate::engine::{FALL_BACK_REPLANS, MAX_FALL_BACK_REPLANS, State};
 use crate::joints::Role;
 use crate::model::RobotModel;
 use crate::motion::MotionConfig;
@@ -58,8 +58,6 @@ pub const DEFAULT_TERRAIN_CM: f64 = 1.0;
 pub const MAX_TERRAIN_CM: f64 = 5.0;
 /// Most seeds in one `eval` request.
 pub const MAX_SEEDS: usize = 1000;
-/// Most re-plans after falling back that a request may allow.
-pub const MAX_REPLANS: u8 = 3;
 
 /// The fields an `eval` request may have.
 const REQUEST_FIELDS: [&str; 10] = [
@@ -421,10 +419,10 @@ fn parse_request(obj: &Map<String, Value>) -> Result<Request, String> {
         None => FALL_BACK_REPLANS,
         Some(v) => v
             .as_u64()
-            .filter(|n| *n <= u64::from(MAX_REPLANS))
+            .filter(|n| *n <= u64::from(MAX_FALL_BACK_REPLANS))
             .and_then(|n| u8::try_from(n).ok())
             .ok_or_else(|| {
-                format!("replans: expected an integer from 0 to {MAX_REPLANS}, got {v}")
+                format!("replans: expected an integer from 0 to {MAX_FALL_BACK_REPLANS}, got {v}")
             })?,
     };
     Ok(Request {
