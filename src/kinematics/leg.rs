@@ -253,7 +253,7 @@ impl LegIk {
             .filter(|_| exhaustive);
         let extra_starts = [reference[0], 0.0].into_iter().filter(|_| exhaustive);
         for yaw0 in [foot_yaw].into_iter().chain(extra_starts).chain(grid) {
-            let seed = self.closed_form(target, reference, s[0].clamp(yaw0));
+            let seed = self.closed_form(target, reference, s[0].clamp(yaw0), exhaustive);
             let steps = if exhaustive {
                 NEWTON_STEPS
             } else {
@@ -280,11 +280,13 @@ impl LegIk {
     /// settles the fixed point `yaw = implied_yaw(yaw)` in the first pass. That pass picks the
     /// branch (knee, ankle and hip solution); any later pass stays on it and takes a secant step
     /// on the fixed point (superlinear, where plain fixed-point passes gain about one digit each).
+    /// `search_range`: see [`LegIk::planar_yaw`].
     fn closed_form(
         &self,
         target: &Isometry3<f64>,
         reference: &[f64; 6],
         initial_yaw: f64,
+        search_range: bool,
     ) -> [f64; 6] {
         let s = &self.chain.screws;
         // g = e1·…·e6 with g = target · home⁻¹ (product-of-exponentials form).
@@ -298,7 +300,7 @@ impl LegIk {
             self.solve_given_yaw(&g, yaw, &hip, &ankle_target, reference, branch)
         };
         let start = if self.yaw_passes > 1 {
-            self.planar_yaw(&g, &ankle_target, initial_yaw)
+            self.planar_yaw(&g, &ankle_target, initial_yaw, search_range)
         } else {
             initial_yaw
         };
@@ -325,15 +327,24 @@ impl LegIk {
         best
     }
 
-    /// The hip yaw from the pitch-plane condition, by secant steps from `initial_yaw`, else by
-    /// a bracketed search over the joint range (a step costs one `sin_cos` and a few dozen
-    /// flops, a closed-form pass about twenty transcendental calls). The pitch axis n keeps its
+    /// The hip yaw from the pitch-plane condition, by secant steps from `initial_yaw`, and with
+    /// `search_range` (a stand-alone solve) by a bracketed search over the joint range where
+    /// the secant fails or settles beyond the range (a step costs one `sin_cos` and a few dozen
+    /// flops, a closed-form pass about twenty transcendental calls). A solve near previous goals
+    /// keeps the secant's answer, which stays near them: the bracketed root can lie across the
+    /// range, and the motions were tuned with the secant alone. The pitch axis n keeps its
     /// q = 0 angles to the hip roll axis (moved by the yaw only) and to the ankle roll axis
     /// (fixed by the target), which gives n for a yaw; and n · (A − H) keeps its q = 0 value,
     /// with H moved by the yaw only: one scalar equation.
     /// Exact for exactly parallel pitch axes; otherwise the closed-form passes that follow
-    /// settle the rest. Returns `initial_yaw` when both searches fail.
-    fn planar_yaw(&self, g: &Isometry3<f64>, ankle_target: &Vector3<f64>, initial_yaw: f64) -> f64 {
+    /// settle the rest. A failed secant gives `initial_yaw` (diverged) or its last step.
+    fn planar_yaw(
+        &self,
+        g: &Isometry3<f64>,
+        ankle_target: &Vector3<f64>,
+        initial_yaw: f64,
+        search_range: bool,
+    ) -> f64 {
         let s = &self.chain.screws;
         let [k2, k6, c] = self.pitch_invariants;
         let ankle_roll = g.rotation * s[5].axis;
@@ -363,10 +374,12 @@ impl LegIk {
         // of f it can leave the joint range or find a root beyond it; over the range f then
         // mostly changes sign once, and a bracketed search finds that root.
         let (lower, upper) = (s[0].lower_rad, s[0].upper_rad);
-        match secant_root(&f, initial_yaw) {
-            Some(yaw) if (lower..=upper).contains(&yaw) => yaw,
-            outside => bracketed_root(&f, lower, upper)
-                .or(outside)
+        let secant = secant_root(&f, initial_yaw);
+        match secant {
+            Ok(yaw) if !search_range || (lower..=upper).contains(&yaw) => yaw,
+            Err(last) if !search_range => last,
+            _ => bracketed_root(&f, lower, upper)
+                .or(secant.ok())
                 .unwrap_or(initial_yaw),
         }
     }
@@ -470,25 +483,26 @@ struct Branch {
     hip: usize,
 }
 
-/// A root of `f` by secant steps from `start`: `None` if a step is undefined, moves more than
-/// [`MAX_PLANAR_YAW_SHIFT_RAD`] from the start, or the steps run out first.
-fn secant_root(f: &impl Fn(f64) -> f64, start: f64) -> Option<f64> {
+/// A root of `f` by secant steps from `start`, or an error holding `start` if a step is
+/// undefined or moves more than [`MAX_PLANAR_YAW_SHIFT_RAD`] from it, or the last iterate if
+/// the steps run out first.
+fn secant_root(f: &impl Fn(f64) -> f64, start: f64) -> Result<f64, f64> {
     let (mut y0, mut y1) = (start, start + 1e-3);
     let (mut f0, mut f1) = (f(y0), f(y1));
     for _ in 0..PLANAR_YAW_STEPS {
         let y2 = y1 - f1 * (y1 - y0) / (f1 - f0);
         if !y2.is_finite() || (y2 - start).abs() > MAX_PLANAR_YAW_SHIFT_RAD {
-            return None;
+            return Err(start);
         }
         // Superlinear: the step just taken bounds the error of the previous iterate, so the
         // new one is far closer still.
         if (y2 - y1).abs() < PLANAR_YAW_SETTLED_RAD {
-            return Some(y2);
+            return Ok(y2);
         }
         (y0, f0, y1) = (y1, f1, y2);
         f1 = f(y1);
     }
-    None
+    Err(y1)
 }
 
 /// A root of `f` in `[lower, upper]` by the Illinois variant of regula falsi (superlinear, and
@@ -613,7 +627,7 @@ mod tests {
     fn the_secant_settles_near_a_root_and_gives_up_on_a_flat_stretch() {
         let near = secant_root(&sigmoid, 0.32).expect("converges from near the root");
         assert!((near - 0.3).abs() < 1e-9, "root {near}");
-        assert_eq!(secant_root(&sigmoid, -1.4), None);
+        assert_eq!(secant_root(&sigmoid, -1.4), Err(-1.4));
     }
 
     #[test]
