@@ -397,6 +397,10 @@ struct SimArgs {
     /// randomized terrain (0 to 1 cm).
     #[arg(long)]
     terrain_cm: Option<f64>,
+    /// Servo command latency, simulation steps of 2 ms (0 to 256). Default: none, or with
+    /// --randomize the randomized latency (0 to 2).
+    #[arg(long, value_parser = clap::value_parser!(u32).range(0..=i64::from(upright::sim::MAX_LATENCY_TICKS)))]
+    latency_ticks: Option<u32>,
     /// Domain randomization drawn from the seed: terrain, friction, servo strength, mass,
     /// IMU noise, command latency.
     #[arg(long)]
@@ -432,6 +436,7 @@ fn sim(a: &SimArgs) -> Result<(), Failure> {
         fall,
         a.seed,
         terrain_cm,
+        a.latency_ticks,
         a.randomize,
         !a.no_early_termination,
         a.replans,

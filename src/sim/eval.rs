@@ -10,7 +10,8 @@
 //! ```json
 //! {"id": 7, "robot": "wolfgang", "fall": "front",
 //!  "params": {"front.time_to_squat_s": 0.6}, "seeds": [1, 2, 3],
-//!  "terrain_cm": 1.0, "randomize": false, "early_termination": true, "replans": 1}
+//!  "terrain_cm": 1.0, "randomize": false, "early_termination": true, "replans": 1,
+//!  "latency_ticks": 2}
 //! ```
 //!
 //! - `id`: any JSON value, echoed (`null` if absent or if the line is not JSON).
@@ -23,6 +24,8 @@
 //! - `terrain_cm`: random terrain amplitude, 0 to [`MAX_TERRAIN_CM`] cm (default 1.0; it also
 //!   overrides the terrain drawn by `randomize`).
 //! - `randomize`: domain randomization drawn from each seed ([`ScenarioOptions::randomized`]).
+//! - `latency_ticks`: servo command latency in simulation steps (2 ms each by default), 0 to
+//!   [`MAX_LATENCY_TICKS`] (default 0; it also overrides the latency drawn by `randomize`).
 //! - `early_termination`: end hopeless attempts early (default true).
 //! - `replans`: how often the engine may start the stand-up again after falling back in its
 //!   squat or rise, 0 to [`MAX_FALL_BACK_REPLANS`] (default [`FALL_BACK_REPLANS`]; 0 gives the paper's
@@ -44,8 +47,8 @@ use std::time::Instant;
 
 use serde_json::{Map, Value, json};
 
-use super::WorldOptions;
 use super::scenario::{self, Fall, Outcome, ScenarioOptions, TraceRow};
+use super::{MAX_LATENCY_TICKS, WorldOptions};
 use crate::engine::{FALL_BACK_REPLANS, MAX_FALL_BACK_REPLANS, State};
 use crate::joints::Role;
 use crate::model::RobotModel;
@@ -60,7 +63,7 @@ pub const MAX_TERRAIN_CM: f64 = 5.0;
 pub const MAX_SEEDS: usize = 1000;
 
 /// The fields an `eval` request may have.
-const REQUEST_FIELDS: [&str; 10] = [
+const REQUEST_FIELDS: [&str; 11] = [
     "id",
     "robot",
     "fall",
@@ -71,6 +74,7 @@ const REQUEST_FIELDS: [&str; 10] = [
     "randomize",
     "early_termination",
     "replans",
+    "latency_ticks",
 ];
 
 /// The directory of robot `robot`: `robot` itself if it holds a `robot.toml`, else
@@ -157,12 +161,13 @@ pub fn check_terrain_cm(terrain_cm: f64) -> Result<f64, String> {
 }
 
 /// The options of one attempt: the defaults (or, with `randomize`, the domain randomization
-/// drawn from `seed`), with the given seed, terrain amplitude (if any, in cm), early
-/// termination and re-plans after falling back.
+/// drawn from `seed`), with the given seed, terrain amplitude (if any, in cm), command latency
+/// (if any, in simulation steps), early termination and re-plans after falling back.
 pub fn scenario_options(
     fall: Fall,
     seed: u64,
     terrain_cm: Option<f64>,
+    latency_ticks: Option<u32>,
     randomize: bool,
     early_termination: bool,
     fall_back_replans: u8,
@@ -181,6 +186,9 @@ pub fn scenario_options(
     };
     if let Some(cm) = terrain_cm {
         opts.world.terrain_amplitude_m = cm / 100.0;
+    }
+    if let Some(ticks) = latency_ticks {
+        opts.world.command_latency_ticks = ticks;
     }
     opts.early_termination = early_termination;
     opts.fall_back_replans = fall_back_replans;
@@ -306,6 +314,7 @@ struct Request {
     params: Vec<(String, String, f64)>,
     seeds: Vec<u64>,
     terrain_cm: f64,
+    latency_ticks: Option<u32>,
     randomize: bool,
     early_termination: bool,
     replans: u8,
@@ -425,12 +434,26 @@ fn parse_request(obj: &Map<String, Value>) -> Result<Request, String> {
                 format!("replans: expected an integer from 0 to {MAX_FALL_BACK_REPLANS}, got {v}")
             })?,
     };
+    let latency_ticks = match obj.get("latency_ticks") {
+        None => None,
+        Some(v) => Some(
+            v.as_u64()
+                .filter(|n| *n <= u64::from(MAX_LATENCY_TICKS))
+                .and_then(|n| u32::try_from(n).ok())
+                .ok_or_else(|| {
+                    format!(
+                        "latency_ticks: expected an integer from 0 to {MAX_LATENCY_TICKS}, got {v}"
+                    )
+                })?,
+        ),
+    };
     Ok(Request {
         robot,
         fall,
         params,
         seeds,
         terrain_cm,
+        latency_ticks,
         randomize: boolean("randomize", false)?,
         early_termination: boolean("early_termination", true)?,
         replans,
@@ -454,6 +477,7 @@ fn evaluate(req: &Request, cache: &mut RobotCache) -> Result<Map<String, Value>,
             req.fall,
             seed,
             Some(req.terrain_cm),
+            req.latency_ticks,
             req.randomize,
             req.early_termination,
             req.replans,
@@ -572,6 +596,12 @@ mod tests {
             ));
             assert!(e.contains("replans") && e.contains(bad), "{e}");
         }
+        for bad in ["257", "-1", "0.5", "true"] {
+            let e = error_of(&format!(
+                r#"{{"robot": "wolfgang", "fall": "front", "latency_ticks": {bad}}}"#
+            ));
+            assert!(e.contains("latency_ticks") && e.contains(bad), "{e}");
+        }
         let e = error_of(r#"{"robot": "wolfgang", "fall": "front", "sede": [1]}"#);
         assert!(e.contains("\"sede\""), "{e}");
         let e = error_of(r#"{"fall": "front"}"#);
@@ -614,14 +644,24 @@ mod tests {
 
     #[test]
     fn options_follow_the_request() {
-        let o = scenario_options(Fall::Back, 9, Some(2.0), false, false, 0);
+        let o = scenario_options(Fall::Back, 9, Some(2.0), Some(4), false, false, 0);
         assert_eq!(o.fall, Fall::Back);
         assert_eq!(o.world.seed, 9);
         assert!((o.world.terrain_amplitude_m - 0.02).abs() < 1e-12);
+        assert_eq!(o.world.command_latency_ticks, 4);
         assert!(!o.early_termination);
         assert_eq!(o.fall_back_replans, 0);
-        let r = scenario_options(Fall::Left, 4, None, true, true, FALL_BACK_REPLANS);
+        let r = scenario_options(Fall::Left, 4, None, None, true, true, FALL_BACK_REPLANS);
         assert_eq!(r, ScenarioOptions::randomized(Fall::Left, 4));
+        // Seed 7's randomization draws 2 ticks; the request's latency replaces it.
+        let l = scenario_options(Fall::Left, 7, None, Some(0), true, true, FALL_BACK_REPLANS);
+        assert_eq!(
+            ScenarioOptions::randomized(Fall::Left, 7)
+                .world
+                .command_latency_ticks,
+            2
+        );
+        assert_eq!(l.world.command_latency_ticks, 0);
         assert!(check_terrain_cm(-0.1).is_err() && check_terrain_cm(f64::NAN).is_err());
     }
 }
