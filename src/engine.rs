@@ -489,7 +489,6 @@ impl Engine {
                 self.previous_goals = self.out.goals_rad;
                 self.plan_start_ns = input.t_ns;
                 self.plan_time_scale = self.time_scale;
-                self.stabilizer.reset();
                 let state = if motion == Motion::Descend {
                     State::SittingDown
                 } else {
@@ -537,9 +536,11 @@ impl Engine {
             1.0
         };
         let r_sole = if targets.stabilized {
-            let (corrected, terms) = self
-                .stabilizer
-                .correct(&targets.r_sole, trunk_in_world, dt_s);
+            let trunk_rate =
+                self.kinematics.imu_in_base.rotation * input.imu_angular_velocity_rad_s;
+            let (corrected, terms) =
+                self.stabilizer
+                    .correct(&targets.r_sole, trunk_in_world, &trunk_rate);
             self.out.stabilizer = terms;
             corrected
         } else {

@@ -52,7 +52,7 @@
 
 use core::f64::consts::{PI, TAU};
 
-use nalgebra::{Quaternion, UnitQuaternion};
+use nalgebra::{Quaternion, UnitQuaternion, Vector3};
 
 /// Below this `|(w, z)|` a rotation counts as a tilt of exactly π (see the module docs). It is
 /// small enough to cost nothing in accuracy and large enough that products with it stay normal
@@ -158,7 +158,44 @@ impl Split {
     }
 }
 
+/// How fast fused pitch and fused roll change, rad/s (see [`FusedAngles::rates`]).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct FusedRates {
+    /// dθ/dt, rad/s.
+    pub pitch_rad_s: f64,
+    /// dφ/dt, rad/s.
+    pub roll_rad_s: f64,
+}
+
 impl FusedAngles {
+    /// The rates of fused pitch and fused roll of a body with orientation `q` (body → world)
+    /// turning at `angular_velocity_rad_s` in body coordinates (what a gyro on it measures).
+    /// World up in body coordinates, g = (R₂₀, R₂₁, R₂₂), moves as ġ = g × ω; with
+    /// sin θ = −R₂₀ and sin φ = R₂₁ this gives θ̇ = −(g × ω)ₓ / cos θ and φ̇ = (g × ω)ᵧ / cos φ.
+    /// At θ or φ = ±π/2, where that rate is unbounded, it is reported as 0.
+    pub fn rates(q: &UnitQuaternion<f64>, angular_velocity_rad_s: &Vector3<f64>) -> FusedRates {
+        let (w, x, y, z) = (q.w, q.i, q.j, q.k);
+        let up = Vector3::new(
+            2.0 * (x * z - w * y),
+            2.0 * (w * x + y * z),
+            1.0 - 2.0 * (x * x + y * y),
+        );
+        let turning = up.cross(angular_velocity_rad_s);
+        let cos_pitch = up.y.hypot(up.z);
+        let cos_roll = up.x.hypot(up.z);
+        let rate = |numerator: f64, cos: f64| {
+            if cos > MIN_COS_FOR_RATE {
+                numerator / cos
+            } else {
+                0.0
+            }
+        };
+        FusedRates {
+            pitch_rad_s: rate(-turning.x, cos_pitch),
+            roll_rad_s: rate(turning.y, cos_roll),
+        }
+    }
+
     /// Fused angles of the orientation `q` (body → world).
     pub fn from_quaternion(q: &UnitQuaternion<f64>) -> FusedAngles {
         let split = Split::of(q);
@@ -273,6 +310,9 @@ impl TiltAngles {
     }
 }
 
+/// Smallest cos θ (cos φ) at which [`FusedAngles::rates`] reports a pitch (roll) rate.
+const MIN_COS_FOR_RATE: f64 = 1e-9;
+
 /// Wraps an angle to (−π, π], rad. Angles already in range are returned unchanged (bit for bit);
 /// non-finite input gives NaN.
 pub fn wrap_angle_rad(a: f64) -> f64 {
@@ -318,6 +358,52 @@ mod tests {
     }
     fn rz(a: f64) -> UnitQuaternion<f64> {
         axis(0.0, 0.0, 1.0, a)
+    }
+
+    #[test]
+    fn fused_rates_match_a_finite_difference() {
+        let mut seed = 5u64;
+        let mut unit = || {
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (seed >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+        };
+        let mut checked = 0;
+        while checked < 200 {
+            let q = UnitQuaternion::from_scaled_axis(Vector3::new(unit(), unit(), unit()) * 3.0);
+            let f = FusedAngles::from_quaternion(&q);
+            if f.pitch_rad.abs() > 1.4 || f.roll_rad.abs() > 1.4 {
+                continue; // the rate grows without bound near ±π/2
+            }
+            let omega = Vector3::new(unit(), unit(), unit()) * 2.0;
+            // Body-frame angular velocity: q(t) = q · exp(ω t).
+            let h = 1e-6;
+            let at = |t: f64| {
+                FusedAngles::from_quaternion(&(q * UnitQuaternion::from_scaled_axis(omega * t)))
+            };
+            let (ahead, behind) = (at(h), at(-h));
+            let rates = FusedAngles::rates(&q, &omega);
+            let pitch = (ahead.pitch_rad - behind.pitch_rad) / (2.0 * h);
+            let roll = (ahead.roll_rad - behind.roll_rad) / (2.0 * h);
+            assert!(
+                (rates.pitch_rad_s - pitch).abs() < 1e-6,
+                "{q:?} {omega:?}: {rates:?} vs {pitch}"
+            );
+            assert!(
+                (rates.roll_rad_s - roll).abs() < 1e-6,
+                "{q:?} {omega:?}: {rates:?} vs {roll}"
+            );
+            checked += 1;
+        }
+        // A pure pitch at rate w has fused pitch rate w and no roll rate.
+        let rates = FusedAngles::rates(&ry(0.4), &Vector3::new(0.0, 0.7, 0.0));
+        assert!((rates.pitch_rad_s - 0.7).abs() < 1e-12 && rates.roll_rad_s.abs() < 1e-12);
+        // Lying on the belly (θ = π/2) the pitch rate is unbounded: reported as 0.
+        assert_eq!(
+            FusedAngles::rates(&ry(FRAC_PI_2), &Vector3::new(0.0, 0.7, 0.0)).pitch_rad_s,
+            0.0
+        );
     }
 
     /// Checks every round trip and consistency relation for one orientation.

@@ -1,22 +1,23 @@
 //! A PD controller for the stabilizer's fused pitch and fused roll loops (paper section III-B).
 //!
-//! `output = clamp(kp·e + kd_s·de/dt, −output_limit, +output_limit)`, where `e` is the error
-//! (goal − measured) and `de/dt` a backward difference between consecutive updates.
+//! `output = clamp(kp·e + kd_s·ė, −output_limit, +output_limit)`, where `e` is the error
+//! (goal − measured) and `ė` its rate. The caller supplies the rate from a rate sensor (the
+//! stabilizer: the gyro) instead of a difference of consecutive errors: a backward difference of
+//! an orientation sampled at 500 Hz multiplies its noise by 1/dt (0.01 rad of noise becomes
+//! 5 rad/s), which made the D term unusable on a noisy IMU.
 //!
 //! # Units
-//! The error is in whatever unit the loop uses (rad for fused angles); `kp` is unitless (output
-//! unit per error unit), `kd_s` is in seconds (output unit per error unit per second), `dt_s` in
-//! seconds, and `output_limit` in the output unit (rad in the stabilizer).
+//! The error is in whatever unit the loop uses (rad for fused angles), its rate in that unit per
+//! second; `kp` is unitless (output unit per error unit), `kd_s` is in seconds (output unit per
+//! error unit per second), and `output_limit` in the output unit (rad in the stabilizer).
 //!
 //! # RT contract
-//! `Copy` state, no allocation, no panics, no blocking, deterministic.
+//! Stateless (`Copy` gains only), no allocation, no panics, no blocking, deterministic.
 //!
 //! # Failure behaviour
 //! The output is always finite and within ±`output_limit`:
-//! * the derivative term is 0 on the first update after [`Pd::new`] or [`Pd::reset`] (no
-//!   derivative kick), and whenever `dt_s` is not finite or ≤ 0 (the error is still remembered,
-//!   so the next good step differentiates from it);
-//! * a non-finite error gives an all-zero [`PdOutput`] and leaves the state unchanged;
+//! * a non-finite error gives an all-zero [`PdOutput`];
+//! * a non-finite rate gives no derivative term (the P term still acts);
 //! * bad gains never produce NaN: if a term or the sum is not finite the output is all zero, and
 //!   a negative or NaN `output_limit` acts as 0 (the output is always 0).
 
@@ -36,59 +37,36 @@ pub struct PdGains {
 pub struct PdOutput {
     /// Proportional term `kp·e`.
     pub p: f64,
-    /// Derivative term `kd_s·de/dt` (0 when no derivative could be formed).
+    /// Derivative term `kd_s·ė` (0 when the rate is not finite).
     pub d: f64,
     /// `p + d`, clamped to ±`output_limit`.
     pub total: f64,
 }
 
-/// A PD controller with no-kick start. See the module docs.
+/// A PD controller on a measured error rate. See the module docs.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Pd {
     /// Gains in use.
     gains: PdGains,
-    /// Error of the previous accepted update, `None` right after `new`/`reset`.
-    last_error: Option<f64>,
 }
 
 impl Pd {
-    /// A controller with `gains` and no history.
+    /// A controller with `gains`.
     pub fn new(gains: PdGains) -> Pd {
-        Pd {
-            gains,
-            last_error: None,
-        }
+        Pd { gains }
     }
 
-    /// Forgets the previous error: the next update has no derivative term.
-    pub fn reset(&mut self) {
-        self.last_error = None;
-    }
-
-    /// The gains in use.
-    pub fn gains(&self) -> PdGains {
-        self.gains
-    }
-
-    /// Replaces the gains, keeping the error history.
-    pub fn set_gains(&mut self, gains: PdGains) {
-        self.gains = gains;
-    }
-
-    /// Feeds the error `error` measured `dt_s` seconds after the previous update and returns the
-    /// control output.
-    pub fn update(&mut self, error: f64, dt_s: f64) -> PdOutput {
+    /// The control output for the error `error` changing at `error_rate` per second.
+    pub fn update(&self, error: f64, error_rate: f64) -> PdOutput {
         if !error.is_finite() {
             return PdOutput::default();
         }
         let p = self.gains.kp * error;
-        let d = match self.last_error {
-            Some(previous) if dt_s.is_finite() && dt_s > 0.0 => {
-                self.gains.kd_s * ((error - previous) / dt_s)
-            }
-            _ => 0.0,
+        let d = if error_rate.is_finite() {
+            self.gains.kd_s * error_rate
+        } else {
+            0.0
         };
-        self.last_error = Some(error);
         let sum = p + d;
         if !(p.is_finite() && d.is_finite() && sum.is_finite()) {
             return PdOutput::default();
@@ -122,77 +100,34 @@ mod tests {
     };
 
     #[test]
-    fn first_update_has_no_derivative_kick() {
-        let mut pd = Pd::new(GAINS);
-        let out = pd.update(0.3, 0.002);
-        assert_eq!(
-            out,
-            PdOutput {
-                p: 0.6,
-                d: 0.0,
-                total: 0.6
-            }
-        );
+    fn both_terms_add_and_the_sum_is_clamped() {
+        let pd = Pd::new(GAINS);
+        let out = pd.update(0.1, -0.4);
+        assert!((out.p - 0.2).abs() < 1e-15);
+        assert!((out.d + 0.2).abs() < 1e-15);
+        assert!(out.total.abs() < 1e-15);
+        let out = pd.update(0.2, 2.0);
+        assert!((out.p - 0.4).abs() < 1e-15 && (out.d - 1.0).abs() < 1e-15);
+        assert_eq!(out.total, 1.0);
+        assert_eq!(pd.update(-5.0, 0.0).total, -1.0);
     }
 
     #[test]
-    fn derivative_is_backward_difference() {
-        let mut pd = Pd::new(GAINS);
-        pd.update(0.1, 0.01);
-        let out = pd.update(0.2, 0.01);
-        assert!((out.p - 0.4).abs() < 1e-15);
-        assert!((out.d - 0.5 * 10.0).abs() < 1e-12);
-        assert_eq!(out.total, 1.0); // clamped
-        let out = pd.update(0.2, 0.01);
-        assert_eq!(out.d, 0.0);
-        assert!((out.total - 0.4).abs() < 1e-15);
-    }
-
-    #[test]
-    fn reset_removes_history() {
-        let mut pd = Pd::new(GAINS);
-        pd.update(0.1, 0.01);
-        pd.reset();
-        assert_eq!(pd, Pd::new(GAINS));
-        assert_eq!(pd.update(-0.2, 0.01).d, 0.0);
-    }
-
-    #[test]
-    fn bad_dt_gives_no_derivative() {
-        for dt in [0.0, -0.01, f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
-            let mut pd = Pd::new(GAINS);
-            pd.update(0.1, 0.01);
-            let out = pd.update(0.3, dt);
-            assert_eq!(out.d, 0.0, "dt {dt}");
-            assert!((out.total - 0.6).abs() < 1e-15);
-            // The error was remembered: the next good step differentiates from 0.3.
-            let out = pd.update(0.3, 0.01);
-            assert_eq!(out.d, 0.0);
-        }
-    }
-
-    #[test]
-    fn non_finite_error_gives_zero_and_keeps_state() {
+    fn a_bad_rate_drops_only_the_derivative_term() {
+        let pd = Pd::new(GAINS);
         for bad in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
-            let mut pd = Pd::new(GAINS);
-            pd.update(0.1, 0.01);
-            let before = pd;
-            assert_eq!(pd.update(bad, 0.01), PdOutput::default());
-            assert_eq!(pd, before);
-            let out = pd.update(0.1, 0.01);
-            assert_eq!(out.d, 0.0);
+            let out = pd.update(0.3, bad);
+            assert_eq!(out.d, 0.0, "rate {bad}");
+            assert!((out.total - 0.6).abs() < 1e-15);
         }
-        let mut fresh = Pd::new(GAINS);
-        assert_eq!(fresh.update(f64::NAN, 0.01), PdOutput::default());
-        assert_eq!(fresh, Pd::new(GAINS));
     }
 
     #[test]
-    fn clamps_symmetrically() {
-        let mut pd = Pd::new(GAINS);
-        assert_eq!(pd.update(5.0, 0.01).total, 1.0);
-        pd.reset();
-        assert_eq!(pd.update(-5.0, 0.01).total, -1.0);
+    fn a_bad_error_gives_zero() {
+        let pd = Pd::new(GAINS);
+        for bad in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
+            assert_eq!(pd.update(bad, 0.1), PdOutput::default());
+        }
     }
 
     #[test]
@@ -220,29 +155,20 @@ mod tests {
                 output_limit: f64::INFINITY,
             },
         ] {
-            let mut pd = Pd::new(gains);
-            for (e, dt) in [(0.5, 0.01), (1.0, 1e-300), (-1.0, 0.01)] {
-                let out = pd.update(e, dt);
+            let pd = Pd::new(gains);
+            for (e, rate) in [(0.5, 0.1), (1.0, 1e300), (-1.0, -3.0)] {
+                let out = pd.update(e, rate);
                 assert!(out.p.is_finite() && out.d.is_finite() && out.total.is_finite());
                 assert!(
                     out.total.abs() <= gains.output_limit.max(0.0) || gains.output_limit.is_nan()
                 );
             }
         }
-        let mut pd = Pd::new(PdGains {
+        let pd = Pd::new(PdGains {
             output_limit: f64::NAN,
             ..GAINS
         });
-        assert_eq!(pd.update(0.3, 0.01).total, 0.0);
-    }
-
-    #[test]
-    fn gains_accessors() {
-        let mut pd = Pd::new(GAINS);
-        assert_eq!(pd.gains(), GAINS);
-        let g = PdGains { kp: 1.0, ..GAINS };
-        pd.set_gains(g);
-        assert_eq!(pd.gains(), g);
+        assert_eq!(pd.update(0.3, 0.1).total, 0.0);
     }
 
     proptest! {
@@ -254,9 +180,9 @@ mod tests {
             steps in proptest::collection::vec(
                 (proptest::num::f64::ANY, proptest::num::f64::ANY), 1..50),
         ) {
-            let mut pd = Pd::new(PdGains { kp, kd_s: kd, output_limit: limit });
-            for (e, dt) in steps {
-                let out = pd.update(e, dt);
+            let pd = Pd::new(PdGains { kp, kd_s: kd, output_limit: limit });
+            for (e, rate) in steps {
+                let out = pd.update(e, rate);
                 prop_assert!(out.total.is_finite() && out.total.abs() <= limit);
                 prop_assert!(out.p.is_finite() && out.d.is_finite());
             }

@@ -6,11 +6,14 @@
 //! each PD output is added to the goal's fused pitch or roll, and the corrected trunk orientation
 //! is turned back into the right sole's pose in the base frame (the trunk keeps its position
 //! over the foot). Positive gains correct towards the goal: a trunk leaning further forward than
-//! planned makes the feet pitch the trunk back. Angles in rad, time in s.
+//! planned makes the feet pitch the trunk back. The D terms act on the measured fused-angle
+//! rates from the gyro (derivative on measurement: the goal's own slow change is left to the P
+//! terms, and a noisy orientation is never differenced). Angles in rad, rates in rad/s.
 //!
-//! RT contract: allocation-free, never panics; non-finite inputs give a zero correction.
+//! RT contract: stateless, allocation-free, never panics; a non-finite orientation gives a zero
+//! correction, a non-finite angular velocity no D terms.
 
-use nalgebra::{Isometry3, UnitQuaternion};
+use nalgebra::{Isometry3, UnitQuaternion, Vector3};
 
 use crate::motion::Stabilizer as Gains;
 use crate::orientation::FusedAngles;
@@ -60,25 +63,24 @@ impl Stabilizer {
         }
     }
 
-    /// Forgets the derivative history (call when stabilization starts).
-    pub fn reset(&mut self) {
-        self.pitch.reset();
-        self.roll.reset();
-    }
-
     /// Corrects the right sole's goal pose (base frame) given the measured trunk orientation in
-    /// the world and the time since the last call.
+    /// the world and the trunk's angular velocity in trunk coordinates, rad/s.
     pub fn correct(
-        &mut self,
+        &self,
         r_sole_goal: &Isometry3<f64>,
         trunk_in_world: &UnitQuaternion<f64>,
-        dt_s: f64,
+        trunk_angular_velocity_rad_s: &Vector3<f64>,
     ) -> (Isometry3<f64>, StabilizerTerms) {
         let trunk_in_sole = r_sole_goal.inverse();
         let goal = FusedAngles::from_quaternion(&trunk_in_sole.rotation);
         let measured = FusedAngles::from_quaternion(trunk_in_world);
-        let pitch = self.pitch.update(goal.pitch_rad - measured.pitch_rad, dt_s);
-        let roll = self.roll.update(goal.roll_rad - measured.roll_rad, dt_s);
+        let rates = FusedAngles::rates(trunk_in_world, trunk_angular_velocity_rad_s);
+        let pitch = self
+            .pitch
+            .update(goal.pitch_rad - measured.pitch_rad, -rates.pitch_rad_s);
+        let roll = self
+            .roll
+            .update(goal.roll_rad - measured.roll_rad, -rates.roll_rad_s);
         let corrected = FusedAngles {
             pitch_rad: goal.pitch_rad + pitch.total,
             roll_rad: goal.roll_rad + roll.total,
@@ -101,7 +103,7 @@ impl Stabilizer {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use nalgebra::{Translation3, Vector3};
+    use nalgebra::Translation3;
 
     fn gains(kp: f64) -> Gains {
         Gains {
@@ -119,8 +121,8 @@ mod tests {
             Translation3::new(0.0, -0.05, -0.4),
             UnitQuaternion::identity(),
         );
-        let mut s = Stabilizer::new(&gains(0.5));
-        let (out, terms) = s.correct(&goal, &UnitQuaternion::identity(), 0.002);
+        let s = Stabilizer::new(&gains(0.5));
+        let (out, terms) = s.correct(&goal, &UnitQuaternion::identity(), &Vector3::zeros());
         assert!((out.translation.vector - goal.translation.vector).norm() < 1e-12);
         assert!(out.rotation.angle_to(&goal.rotation) < 1e-12);
         assert!(terms.pitch.total.abs() < 1e-12);
@@ -132,9 +134,9 @@ mod tests {
             Translation3::new(0.0, -0.05, -0.4),
             UnitQuaternion::identity(),
         );
-        let mut s = Stabilizer::new(&gains(0.5));
+        let s = Stabilizer::new(&gains(0.5));
         let leaning = UnitQuaternion::from_axis_angle(&Vector3::y_axis(), 0.2);
-        let (out, terms) = s.correct(&goal, &leaning, 0.002);
+        let (out, terms) = s.correct(&goal, &leaning, &Vector3::zeros());
         assert!((terms.pitch.total + 0.1).abs() < 1e-12, "{terms:?}");
         let trunk = FusedAngles::from_quaternion(&out.inverse().rotation);
         assert!((trunk.pitch_rad + 0.1).abs() < 1e-9);
@@ -146,9 +148,35 @@ mod tests {
     #[test]
     fn correction_is_limited() {
         let goal = Isometry3::identity();
-        let mut s = Stabilizer::new(&gains(100.0));
+        let s = Stabilizer::new(&gains(100.0));
         let leaning = UnitQuaternion::from_axis_angle(&Vector3::x_axis(), 0.3);
-        let (_, terms) = s.correct(&goal, &leaning, 0.002);
+        let (_, terms) = s.correct(&goal, &leaning, &Vector3::zeros());
         assert!((terms.roll.total.abs() - 0.5).abs() < 1e-12);
+    }
+
+    #[test]
+    fn the_d_terms_damp_the_gyro_measured_fused_rates() {
+        let goal = Isometry3::identity();
+        let s = Stabilizer::new(&Gains {
+            pitch_kd_s: 0.1,
+            roll_kd_s: 0.05,
+            ..gains(0.0)
+        });
+        // Upright, pitching forward at 2 rad/s and rolling right (positive fused roll) at
+        // 1 rad/s: the corrections pitch and roll the trunk goal against both.
+        let (_, terms) = s.correct(
+            &goal,
+            &UnitQuaternion::identity(),
+            &Vector3::new(1.0, 2.0, 0.0),
+        );
+        assert!((terms.pitch.d + 0.2).abs() < 1e-12, "{terms:?}");
+        assert!((terms.roll.d + 0.05).abs() < 1e-12, "{terms:?}");
+        // A bad gyro sample drops the D terms; the P terms (0 here) stay.
+        let (_, terms) = s.correct(
+            &goal,
+            &UnitQuaternion::identity(),
+            &Vector3::new(f64::NAN, 0.0, 0.0),
+        );
+        assert_eq!((terms.pitch.d, terms.roll.d), (0.0, 0.0));
     }
 }

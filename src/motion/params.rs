@@ -197,9 +197,9 @@ param_set! {
     /// Trunk stabilizer (paper III-B): PD on fused pitch and fused roll, output in rad.
     Stabilizer = "stabilizer" {
         pitch_kp = "pitch_kp": One [-5.0, 5.0] "proportional gain on the fused pitch error (rad/rad)",
-        pitch_kd_s = "pitch_kd_s": Seconds [-1.0, 1.0] "derivative gain on the fused pitch error (rad/(rad/s))",
+        pitch_kd_s = "pitch_kd_s": Seconds [-1.0, 1.0] "derivative gain on the gyro's fused pitch rate (rad/(rad/s))",
         roll_kp = "roll_kp": One [-5.0, 5.0] "proportional gain on the fused roll error",
-        roll_kd_s = "roll_kd_s": Seconds [-1.0, 1.0] "derivative gain on the fused roll error",
+        roll_kd_s = "roll_kd_s": Seconds [-1.0, 1.0] "derivative gain on the gyro's fused roll rate",
         max_correction_rad = "max_correction_deg": Degrees [0.0, 45.0] "largest correction of the trunk goal",
     }
 }
