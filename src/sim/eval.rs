@@ -28,8 +28,8 @@
 //!   [`MAX_LATENCY_TICKS`] (default 0; it also overrides the latency drawn by `randomize`).
 //! - `early_termination`: end hopeless attempts early (default true).
 //! - `replans`: how often the engine may start the stand-up again after falling back in its
-//!   squat or rise, 0 to [`MAX_FALL_BACK_REPLANS`] (default [`FALL_BACK_REPLANS`]; 0 gives the paper's
-//!   single attempt, which is what an optimizer should score).
+//!   squat or rise, 0 to [`MAX_FALL_BACK_REPLANS`] (default [`FALL_BACK_REPLANS`]; 0 gives the
+//!   paper's single attempt, which is what an optimizer should score).
 //!
 //! A result: `{"id", "ok": true, "robot", "fall", "repetitions": [{"seed", "success",
 //! "time_to_stand_s", "objectives": {"s", "t", "p", "h"}, "reason", "motion",
@@ -355,6 +355,17 @@ fn parse_request(obj: &Map<String, Value>) -> Result<Request, String> {
             Some(v) => Err(format!("{name}: expected true or false, got {v}")),
         }
     };
+    // An optional integer in [0, max].
+    let bounded = |name: &str, max: u32| -> Result<Option<u32>, String> {
+        obj.get(name)
+            .map(|v| {
+                v.as_u64()
+                    .and_then(|n| u32::try_from(n).ok())
+                    .filter(|n| *n <= max)
+                    .ok_or_else(|| format!("{name}: expected an integer from 0 to {max}, got {v}"))
+            })
+            .transpose()
+    };
     let robot = string("robot")?
         .ok_or("missing field \"robot\" (e.g. \"wolfgang\")")?
         .to_owned();
@@ -424,29 +435,9 @@ fn parse_request(obj: &Map<String, Value>) -> Result<Request, String> {
             check_terrain_cm(cm)?
         }
     };
-    let replans = match obj.get("replans") {
-        None => FALL_BACK_REPLANS,
-        Some(v) => v
-            .as_u64()
-            .filter(|n| *n <= u64::from(MAX_FALL_BACK_REPLANS))
-            .and_then(|n| u8::try_from(n).ok())
-            .ok_or_else(|| {
-                format!("replans: expected an integer from 0 to {MAX_FALL_BACK_REPLANS}, got {v}")
-            })?,
-    };
-    let latency_ticks = match obj.get("latency_ticks") {
-        None => None,
-        Some(v) => Some(
-            v.as_u64()
-                .filter(|n| *n <= u64::from(MAX_LATENCY_TICKS))
-                .and_then(|n| u32::try_from(n).ok())
-                .ok_or_else(|| {
-                    format!(
-                        "latency_ticks: expected an integer from 0 to {MAX_LATENCY_TICKS}, got {v}"
-                    )
-                })?,
-        ),
-    };
+    let replans = bounded("replans", u32::from(MAX_FALL_BACK_REPLANS))?
+        .map_or(FALL_BACK_REPLANS, |n| n as u8);
+    let latency_ticks = bounded("latency_ticks", MAX_LATENCY_TICKS)?;
     Ok(Request {
         robot,
         fall,
