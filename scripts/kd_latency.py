@@ -11,11 +11,10 @@ standard library and a release build of `upright`.
 """
 import argparse
 import concurrent.futures
-import json
 import statistics
-import subprocess
 import sys
-from pathlib import Path
+
+from upright_eval import add_bin_argument, binary_missing, evaluate
 
 
 def main() -> int:
@@ -27,11 +26,9 @@ def main() -> int:
     ap.add_argument("--falls", default="front,back")
     ap.add_argument("--terrain-cm", type=float, default=1.0)
     ap.add_argument("--workers", type=int, default=2)
-    root = Path(__file__).resolve().parent.parent
-    ap.add_argument("--bin", default=str(root / "target/release/upright"))
+    add_bin_argument(ap)
     a = ap.parse_args()
-    if not Path(a.bin).exists():
-        print(f"no upright binary at {a.bin}: run `cargo build --release --bin upright`", file=sys.stderr)
+    if binary_missing(a.bin):
         return 2
     kds = [float(k) for k in a.kd.split(",")]
     latencies = [int(t) for t in a.latency.split(",")]
@@ -42,9 +39,8 @@ def main() -> int:
         req = {"robot": robot, "fall": fall, "seeds": list(range(a.seeds)), "terrain_cm": a.terrain_cm,
                "replans": 0, "latency_ticks": ticks,
                "params": {"stabilizer.pitch_kd_s": kd, "stabilizer.roll_kd_s": kd}}
-        out = subprocess.run([a.bin, "eval"], input=json.dumps(req) + "\n", capture_output=True, text=True,
-                             check=False)
-        return case, json.loads(out.stdout) if out.returncode == 0 and out.stdout else {"ok": False, "error": out.stderr}
+        answers = evaluate(a.bin, [req])
+        return case, answers[0] if answers else {"ok": False, "error": "upright eval failed"}
 
     with concurrent.futures.ThreadPoolExecutor(a.workers) as pool:
         results = dict(pool.map(run, cases))

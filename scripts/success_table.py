@@ -9,11 +9,10 @@ Needs only the Python standard library and a release build of `upright`.
 """
 import argparse
 import collections
-import json
 import statistics
-import subprocess
 import sys
-from pathlib import Path
+
+from upright_eval import add_bin_argument, binary_missing, evaluate
 
 
 def main() -> int:
@@ -24,27 +23,21 @@ def main() -> int:
     ap.add_argument("--falls", default="front,back,left,right")
     ap.add_argument("--replans", type=int, default=None,
                     help="re-plans after falling back in the squat (default: the engine's; 0: single attempts)")
-    root = Path(__file__).resolve().parent.parent
-    ap.add_argument("--bin", default=str(root / "target/release/upright"))
+    add_bin_argument(ap)
     a = ap.parse_args()
-    if not Path(a.bin).exists():
-        print(f"no upright binary at {a.bin}: run `cargo build --release --bin upright`", file=sys.stderr)
+    if binary_missing(a.bin):
         return 2
     cases = [(r, f) for r in a.robots.split(",") for f in a.falls.split(",")]
     extra = {} if a.replans is None else {"replans": a.replans}
-    requests = "".join(
-        json.dumps({"id": f"{r}/{f}", "robot": r, "fall": f, "seeds": list(range(a.seeds)),
-                    "terrain_cm": a.terrain_cm, **extra}) + "\n"
+    answers = evaluate(a.bin, [
+        {"id": f"{r}/{f}", "robot": r, "fall": f, "seeds": list(range(a.seeds)), "terrain_cm": a.terrain_cm, **extra}
         for r, f in cases
-    )
-    out = subprocess.run([a.bin, "eval"], input=requests, capture_output=True, text=True, check=False)
-    if out.returncode != 0:
-        print(out.stderr, file=sys.stderr)
+    ])
+    if answers is None:
         return 1
     print(f"| robot | fall | success ({a.seeds} seeds, {a.terrain_cm:g} cm terrain) | at the first try | median time to stand | worst | failures |")
     print("|---|---|---|---|---|---|---|")
-    for line in out.stdout.splitlines():
-        d = json.loads(line)
+    for d in answers:
         if not d.get("ok"):
             print(f"| {d.get('id')} | error: {d.get('error')} ||||||")
             continue
