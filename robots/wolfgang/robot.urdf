@@ -419,10 +419,12 @@
   </link>
 
   <joint name="LAnkleRoll" type="revolute">
+    <!-- The roll axis at exactly 15° through the pitch axis: the axes meet, as designed (the
+         published figures, rounded, miss each other by 0.6 µm). -->
     <parent link="l_ankle"/>
     <child link="l_foot"/>
-    <origin xyz="-0.066745 0.026001 -0.017884" rpy="0 0 0"/>
-    <axis xyz="-0.9659247 0 -0.2588232"/>
+    <origin xyz="-0.066745 0.026001 -0.0178842688488" rpy="0 0 0"/>
+    <axis xyz="-0.96592582628907 0 -0.25881904510252"/>
     <limit lower="-1.58" upper="1.4" effort="10" velocity="5.76"/>
     <dynamics damping="1.23" friction="2.55"/>
   </joint>
@@ -615,10 +617,12 @@
   </link>
 
   <joint name="RAnkleRoll" type="revolute">
+    <!-- The roll axis at exactly 15° through the pitch axis: the axes meet, as designed (the
+         published figures, rounded, miss each other by 0.6 µm). -->
     <parent link="r_ankle"/>
     <child link="r_foot"/>
-    <origin xyz="-0.066745 -0.026 -0.017884" rpy="0 0 0"/>
-    <axis xyz="-0.9659243 0 -0.2588248"/>
+    <origin xyz="-0.066745 -0.026 -0.0178842688488" rpy="0 0 0"/>
+    <axis xyz="-0.96592582628907 0 -0.25881904510252"/>
     <limit lower="-1.4" upper="1.58" effort="10" velocity="5.76"/>
     <dynamics damping="1.23" friction="2.55"/>
   </joint>
