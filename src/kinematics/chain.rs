@@ -29,9 +29,15 @@ pub struct Screw {
 }
 
 impl Screw {
+    /// The rotation by `angle_rad` about this joint's axis (through the origin).
+    #[inline]
+    pub fn rotation(&self, angle_rad: f64) -> UnitQuaternion<f64> {
+        UnitQuaternion::from_axis_angle(&Unit::new_unchecked(self.axis), angle_rad)
+    }
+
     /// The rigid motion of rotating by `angle_rad` about this joint's axis line.
     pub fn motion(&self, angle_rad: f64) -> Isometry3<f64> {
-        let rotation = UnitQuaternion::from_axis_angle(&Unit::new_unchecked(self.axis), angle_rad);
+        let rotation = self.rotation(angle_rad);
         let translation = self.point - rotation * self.point;
         Isometry3::from_parts(Translation3::from(translation), rotation)
     }
@@ -84,7 +90,7 @@ impl<const N: usize> Chain<N> {
             .first()
             .map_or(self.home.translation.vector, |s| s.point);
         for (i, (screw, &q)) in self.screws.iter().zip(q_rad).enumerate() {
-            rotation *= joint_rotation(screw, q);
+            rotation *= screw.rotation(q);
             point += rotation * (self.next_point(i) - screw.point);
         }
         Isometry3::from_parts(Translation3::from(point), rotation * self.home.rotation)
@@ -110,7 +116,7 @@ impl<const N: usize> Chain<N> {
         {
             *axis = rotation * screw.axis;
             *current = point;
-            rotation *= joint_rotation(screw, q);
+            rotation *= screw.rotation(q);
             point += rotation * (self.next_point(i) - screw.point);
         }
         ChainState {
@@ -145,11 +151,6 @@ impl<const N: usize> Chain<N> {
             .map(|(s, &q)| s.violation(q))
             .sum()
     }
-}
-
-/// The rotation of joint `screw` by `angle_rad` about its axis (through the origin).
-fn joint_rotation(screw: &Screw, angle_rad: f64) -> UnitQuaternion<f64> {
-    UnitQuaternion::from_axis_angle(&Unit::new_unchecked(screw.axis), angle_rad)
 }
 
 /// Below this sine of half the angle, [`rotation_error`] uses a series instead of `atan2`.

@@ -3,33 +3,28 @@
 //! Leg layout (checked when the model loads, see [`LegIk::new`]): hip yaw, hip roll, hip pitch,
 //! knee, ankle pitch, ankle roll; hip roll and pitch axes meet in the hip centre H, ankle pitch
 //! and roll axes meet in the ankle centre A, hip pitch, knee and ankle pitch are parallel. The hip
-//! yaw axis may miss H (Wolfgang's is 23 mm behind it): the yaw angle is then found from a scalar
-//! equation (the pitch plane, a few secant steps), then settled by secant steps on the closed
-//! form's own fixed point where needed. Target: the sole frame's pose in the base frame (m, rad).
+//! yaw axis may miss H (Wolfgang's is 23 mm behind it): the yaw angle is then found first, from a
+//! scalar equation (the pitch plane, a few secant steps), and the hip roll and pitch follow from
+//! it. Target: the sole frame's pose in the base frame (m, rad).
 //!
-//! Cost (Wolfgang, stand-alone): one closed-form pass over all branches plus one Newton step
-//! (its ankle axes miss each other by 0.6 µm, so the seed is 1e-7 off); in a running motion one
-//! Newton step from the previous goals. Every residual evaluation also yields the chain state
-//! the next Jacobian is built from (one forward pass per Newton step).
+//! Cost (stand-alone): one closed-form pass over all branches, exact for the bundled robots, and
+//! one forward pass that checks it; axes that miss their ideal by a little (e.g. rounded model
+//! figures) add a Newton step or two. In a running motion: one Newton step from the previous
+//! goals. Every residual evaluation also yields the chain state the next Jacobian is built from
+//! (one forward pass per Newton step).
 //!
-//! RT contract: allocation-free, bounded work (at most [`YAW_ITERATIONS`] closed-form passes,
+//! RT contract: allocation-free, bounded work (one closed-form pass, at most
 //! [`PLANAR_YAW_STEPS`] secant and [`BRACKETED_YAW_STEPS`] bracketed scalar steps per seed, plus
 //! [`NEWTON_STEPS`] damped Newton steps), never panics, always returns joint angles within
 //! limits; unreachable targets get the closest solution found and `reachable = false`.
 
-use nalgebra::{Isometry3, Point3, Unit, UnitQuaternion, Vector3};
+use nalgebra::{Isometry3, Point3, UnitQuaternion, Vector3};
 
 use super::chain::Chain;
 use super::refine::{PoseGoal, refine};
 use super::subproblems::{line_meeting, rotation_for_distance, rotation_onto, two_axis_rotation};
 use super::{IkSolution, REACH_TOLERANCE, REFINE_TOLERANCE, TRACKING_STEPS};
 
-/// Most closed-form passes used to settle an offset hip-yaw axis (the first tries every branch,
-/// the others only the branch it chose).
-pub const YAW_ITERATIONS: usize = 6;
-/// Hip-yaw change below which the fixed point counts as settled, rad (the Newton polish that
-/// follows removes what remains in one step).
-const YAW_SETTLED_RAD: f64 = 1e-7;
 /// Most secant steps on the pitch-plane condition for an offset hip yaw.
 pub const PLANAR_YAW_STEPS: usize = 10;
 /// Most steps of the bracketed search for the pitch-plane yaw (when the secant fails).
@@ -41,8 +36,6 @@ const PLANAR_YAW_SETTLED_RAD: f64 = 1e-10;
 const PLANAR_YAW_ROOT_RESIDUAL_M: f64 = 1e-8;
 /// Largest distance of the pitch-plane yaw from its starting point, rad (beyond: a wrong root).
 const MAX_PLANAR_YAW_SHIFT_RAD: f64 = 1.5;
-/// Largest secant step accepted beyond the fixed-point step, rad (else the latter is taken).
-const MAX_SECANT_JUMP_RAD: f64 = 0.1;
 /// Most Newton steps after the closed-form seed.
 pub const NEWTON_STEPS: usize = 8;
 /// Largest accepted distance between axes that must intersect, m.
@@ -100,8 +93,8 @@ pub struct LegIk {
     hip_center: Vector3<f64>,
     /// Ankle centre A in the base frame at q = 0.
     ankle_center: Vector3<f64>,
-    /// Closed-form passes needed: 1 when the hip-yaw axis meets H, else [`YAW_ITERATIONS`].
-    yaw_passes: usize,
+    /// Whether the hip-yaw axis misses H (the yaw then comes from the pitch-plane condition).
+    offset_yaw: bool,
     /// Range of hip-centre-to-ankle-centre distances the knee allows, widened by the hip-yaw
     /// offset, m: targets outside it are certainly out of reach.
     reach_m: (f64, f64),
@@ -109,9 +102,13 @@ pub struct LegIk {
     /// pitch axis · ankle roll axis, and pitch axis · (A − H) in m (rotations about the parallel
     /// pitch axes keep them).
     pitch_invariants: [f64; 3],
-    /// Hip roll axis, hip centre (from a point on the yaw axis) and pitch axis at q = 0, each
-    /// split for rotation about the yaw axis a (Rodrigues): `[a (a·v), v − a (a·v), a × v]`.
-    yawed: [[Vector3<f64>; 3]; 3],
+    /// Vectors fixed to the hip-yaw link at q = 0, each split for rotation about the yaw axis a
+    /// (Rodrigues, `R(ψ) v = v₀ + v₁ cos ψ + v₂ sin ψ` with `[a (a·v), v − a (a·v), a × v]`): the
+    /// hip roll axis u, the hip centre h seen from a point on the yaw axis (m), h × u (m) and
+    /// pitch axis × u.
+    yawed: [[Vector3<f64>; 3]; 4],
+    /// u · h, m: the same for every yaw (both turn with it).
+    roll_dot_hip_m: f64,
     /// The sole frame at q = 0, inverted: `target · home⁻¹` is the product of the joint motions.
     home_inverse: Isometry3<f64>,
     /// Unit vector across the hip pitch and roll axes at q = 0, whose turn about the pitch axis
@@ -145,7 +142,7 @@ impl LegIk {
         }
         let to_hip = hip_center - s[0].point;
         let yaw_offset = (to_hip - s[0].axis * s[0].axis.dot(&to_hip)).norm();
-        let yaw_passes = if yaw_offset < 1e-9 { 1 } else { YAW_ITERATIONS };
+        let offset_yaw = yaw_offset >= 1e-9;
         let reach_m = knee_reach(&s[3], &hip_center, &ankle_center, yaw_offset);
         let n0 = s[2].axis;
         let pitch_invariants = [
@@ -158,19 +155,22 @@ impl LegIk {
             let along = a * a.dot(&v);
             [along, v - along, a.cross(&v)]
         };
+        let (roll, hip) = (s[1].axis, hip_center - s[0].point);
         let yawed = [
-            split(s[1].axis),
-            split(hip_center - s[0].point),
-            split(s[2].axis),
+            split(roll),
+            split(hip),
+            split(hip.cross(&roll)),
+            split(s[2].axis.cross(&roll)),
         ];
         Ok(LegIk {
             chain,
             hip_center,
             ankle_center,
-            yaw_passes,
+            offset_yaw,
             reach_m,
             pitch_invariants,
             yawed,
+            roll_dot_hip_m: roll.dot(&hip),
             home_inverse: chain.home.inverse(),
             pitch_probe: s[2].axis.cross(&s[1].axis).normalize(),
         })
@@ -214,15 +214,7 @@ impl LegIk {
             target,
             orientation_weight_m: 1.0,
         };
-        // The hip-yaw fixed point can settle on a wrong branch when the foot's own yaw is a poor
-        // first guess: for a stand-alone solve (no previous goals to stay near) the reference's
-        // yaw, zero and eight yaws across the range are tried as starting points too.
         let s = &self.chain.screws;
-        let foot_yaw = rotation_onto(
-            &s[0].axis,
-            &(self.chain.home.rotation * Vector3::x()),
-            &(target.rotation * Vector3::x()),
-        );
         let mut best: Option<IkSolution<6>> = None;
         // Near previous goals (a running motion) the answer is one or two Newton steps away.
         if !exhaustive {
@@ -247,18 +239,28 @@ impl LegIk {
             }
             best = Some(sol);
         }
-        let span = s[0].upper_rad - s[0].lower_rad;
-        let grid = (0..8)
-            .map(|i| s[0].lower_rad + span * (i as f64 + 0.5) / 8.0)
-            .filter(|_| exhaustive);
-        let extra_starts = [reference[0], 0.0].into_iter().filter(|_| exhaustive);
-        for yaw0 in [foot_yaw].into_iter().chain(extra_starts).chain(grid) {
-            let seed = self.closed_form(target, reference, s[0].clamp(yaw0), exhaustive);
-            let steps = if exhaustive {
-                NEWTON_STEPS
-            } else {
-                2 * TRACKING_STEPS
-            };
+        // Start 0 is the foot's yaw. A start can lead to a wrong root or branch, so a stand-alone
+        // solve (no previous goals to stay near) goes on to the reference's yaw, zero and eight
+        // yaws spread over the range until one reaches the target.
+        let foot_yaw = rotation_onto(
+            &s[0].axis,
+            &(self.chain.home.rotation * Vector3::x()),
+            &(target.rotation * Vector3::x()),
+        );
+        let (lower, span) = (s[0].lower_rad, s[0].upper_rad - s[0].lower_rad);
+        let start = |i: usize| match i {
+            0 => foot_yaw,
+            1 => reference[0],
+            2 => 0.0,
+            _ => lower + span * ((i - 3) as f64 + 0.5) / 8.0,
+        };
+        let (starts, steps) = if exhaustive {
+            (11, NEWTON_STEPS)
+        } else {
+            (1, 2 * TRACKING_STEPS)
+        };
+        for i in 0..starts {
+            let seed = self.closed_form(target, reference, s[0].clamp(start(i)), exhaustive);
             let refined = refine(&self.chain, seed, REFINE_TOLERANCE, steps, &goal);
             let sol = from_residual(refined.q, &refined.residual);
             if sol.reachable {
@@ -274,13 +276,10 @@ impl LegIk {
         best.unwrap_or_else(|| IkSolution::unreachable(self.chain.clamp(reference)))
     }
 
-    /// Closed-form solution for the ideal geometry, iterating on an offset hip-yaw axis.
-    ///
-    /// An offset yaw starts from the pitch-plane yaw ([`LegIk::planar_yaw`]), which usually
-    /// settles the fixed point `yaw = implied_yaw(yaw)` in the first pass. That pass picks the
-    /// branch (knee, ankle and hip solution); any later pass stays on it and takes a secant step
-    /// on the fixed point (superlinear, where plain fixed-point passes gain about one digit each).
-    /// `search_range`: see [`LegIk::planar_yaw`].
+    /// Closed-form solution for the ideal geometry. An offset hip-yaw axis takes the
+    /// pitch-plane yaw ([`LegIk::planar_yaw`], exact for parallel pitch axes), a yaw through the
+    /// hip centre comes out of the hip's own solution. `search_range`: see
+    /// [`LegIk::planar_yaw`].
     fn closed_form(
         &self,
         target: &Isometry3<f64>,
@@ -292,39 +291,17 @@ impl LegIk {
         // g = e1·…·e6 with g = target · home⁻¹ (product-of-exponentials form).
         let g = target * self.home_inverse;
         let ankle_target = g.transform_point(&Point3::from(self.ankle_center)).coords;
-        let pass = |yaw: f64, branch: Option<Branch>| {
-            let hip = s[0]
-                .motion(yaw)
-                .transform_point(&Point3::from(self.hip_center))
-                .coords;
-            self.solve_given_yaw(&g, yaw, &hip, &ankle_target, reference, branch)
-        };
-        let start = if self.yaw_passes > 1 {
+        let yaw = if self.offset_yaw {
             self.planar_yaw(&g, &ankle_target, initial_yaw, search_range)
         } else {
             initial_yaw
         };
-        let (mut best, branch) = pass(start, None);
-        // Secant on f(yaw) = implied_yaw(yaw) − yaw, from the first fixed-point step.
-        let (mut yaw_prev, mut f_prev) = (start, best[0] - start);
-        let mut yaw = best[0];
-        for _ in 1..self.yaw_passes {
-            if f_prev.abs() < YAW_SETTLED_RAD {
-                break;
-            }
-            let (q, _) = pass(yaw, Some(branch));
-            let f = q[0] - yaw;
-            best = q;
-            let secant = yaw - f * (yaw - yaw_prev) / (f - f_prev);
-            // A wild or undefined secant step falls back to the fixed-point step.
-            let next = if (secant - q[0]).abs() <= MAX_SECANT_JUMP_RAD {
-                secant
-            } else {
-                q[0]
-            };
-            (yaw_prev, f_prev, yaw) = (yaw, f, next);
-        }
-        best
+        let yaw_motion = s[0].motion(yaw);
+        let hip = yaw_motion
+            .transform_point(&Point3::from(self.hip_center))
+            .coords;
+        let known_yaw = self.offset_yaw.then_some(yaw_motion.rotation);
+        self.solve_given_yaw(&g, yaw, known_yaw, &hip, &ankle_target, reference)
     }
 
     /// The hip yaw from the pitch-plane condition, by secant steps from `initial_yaw`, and with
@@ -336,8 +313,8 @@ impl LegIk {
     /// q = 0 angles to the hip roll axis (moved by the yaw only) and to the ankle roll axis
     /// (fixed by the target), which gives n for a yaw; and n · (A − H) keeps its q = 0 value,
     /// with H moved by the yaw only: one scalar equation.
-    /// Exact for exactly parallel pitch axes; otherwise the closed-form passes that follow
-    /// settle the rest. A failed secant gives `initial_yaw` (diverged) or its last step.
+    /// Exact for exactly parallel pitch axes; otherwise the Newton polish that follows settles
+    /// the rest. A failed secant gives `initial_yaw` (diverged) or its last step.
     fn planar_yaw(
         &self,
         g: &Isometry3<f64>,
@@ -346,30 +323,12 @@ impl LegIk {
         search_range: bool,
     ) -> f64 {
         let s = &self.chain.screws;
-        let [k2, k6, c] = self.pitch_invariants;
-        let ankle_roll = g.rotation * s[5].axis;
-        let f = |yaw: f64| {
-            let (sin, cos) = yaw.sin_cos();
-            let [hip_roll, hip_offset, pitch] = self
-                .yawed
-                .map(|[along, across, normal]| along + across * cos + normal * sin);
-            let hip = hip_offset + s[0].point;
-            // n = α u + β w + γ (u × w) with n·u = k2, n·w = k6, |n| = 1; the sign of γ that
-            // keeps n on the side of the yawed pitch axis (hip roll within ±90°).
-            let (u, w) = (hip_roll, ankle_roll);
-            let uw = u.dot(&w);
-            let cross = u.cross(&w);
-            let den = 1.0 - uw * uw;
-            let alpha = (k2 - uw * k6) / den;
-            let beta = (k6 - uw * k2) / den;
-            let gamma = ((1.0 - alpha * alpha - beta * beta - 2.0 * alpha * beta * uw).max(0.0)
-                / den)
-                .sqrt();
-            let base = u * alpha + w * beta;
-            let side = pitch.dot(&cross);
-            let n = base + cross * gamma.copysign(side);
-            n.dot(&(ankle_target - hip)) - c
-        };
+        let plane = PitchPlane::new(
+            self,
+            &(g.rotation * s[5].axis),
+            &(ankle_target - s[0].point),
+        );
+        let f = |yaw: f64| plane.residual_m(yaw);
         // The secant from the start usually settles in a few steps. Started on a flat stretch
         // of f it can leave the joint range or find a root beyond it; over the range f then
         // mostly changes sign once, and a bracketed search finds that root.
@@ -384,18 +343,20 @@ impl LegIk {
         }
     }
 
-    /// Knee, ankle, then hip from the current hip-yaw estimate; the returned yaw is the one the
-    /// hip orientation implies (equal to `yaw` once settled). Without a `branch` every branch is
-    /// tried and the best one is returned with the joint angles; with one, only that branch.
+    /// Knee, ankle, then hip, with the hip centre at `hip` (base frame, m). With `known_yaw`
+    /// (the rotation of hip yaw `yaw`) the hip yaw is taken as given, else it comes out of the
+    /// hip's two-axis solution (`yaw` then only picks the turn). Every branch (knee bent either
+    /// way, both ankle and hip solutions) is tried; the one within limits nearest `reference`
+    /// is returned.
     fn solve_given_yaw(
         &self,
         g: &Isometry3<f64>,
         yaw: f64,
+        known_yaw: Option<UnitQuaternion<f64>>,
         hip: &Vector3<f64>,
         ankle_target: &Vector3<f64>,
         reference: &[f64; 6],
-        branch: Option<Branch>,
-    ) -> ([f64; 6], Branch) {
+    ) -> [f64; 6] {
         let s = &self.chain.screws;
         let (h, a) = (self.hip_center, self.ankle_center);
         // Knee: |e4·A − H| = |A_target − e1·H|.
@@ -403,9 +364,7 @@ impl LegIk {
         let knee = rotation_for_distance(&s[3].axis, &s[3].point, &a, &h, reach);
         // Every knee × ankle branch is tried; the hip branch (its two solutions differ by about
         // π in yaw) is picked within each. Cheapest within limits, then nearest the reference.
-        let rot = |i: usize, angle: f64| {
-            UnitQuaternion::from_axis_angle(&Unit::new_unchecked(s[i].axis), angle)
-        };
+        let rot = |i: usize, angle: f64| s[i].rotation(angle);
         let x = g.inverse_transform_point(&Point3::from(*hip)).coords - a;
         let probe = self.pitch_probe;
         let cost = |q: &[f64; 6]| {
@@ -417,55 +376,47 @@ impl LegIk {
                     .sum::<f64>()
                 + (q[0] - yaw).abs()
         };
-        let mut best = ([0.0; 6], branch.unwrap_or_default());
+        let mut best = [0.0; 6];
         let mut best_cost = f64::INFINITY;
         let knees = [knee.plus_rad, knee.minus_rad].map(|k| wrap_near(k, reference[3]));
-        let pick = |which: Option<usize>| which.map_or([true; 2], |i| [i == 0, i == 1]);
-        for (ki, knee_angle) in
-            candidates(knees, pick(branch.map(|b| b.knee)), |k| s[3].violation(*k))
-        {
+        for knee_angle in candidates(knees, |k| s[3].violation(*k)) {
             // Ankle: e5·e6·(g⁻¹·e1·H) = e4⁻¹·H, both axes through A.
-            let y = s[3]
-                .motion(-knee_angle)
-                .transform_point(&Point3::from(h))
-                .coords
-                - a;
-            let ankle = two_axis_rotation(&s[4].axis, &s[5].axis, &x, &y);
             let knee_rot = rot(3, knee_angle);
+            let y = s[3].point + knee_rot.inverse_transform_vector(&(h - s[3].point)) - a;
+            let ankle = two_axis_rotation(&s[4].axis, &s[5].axis, &x, &y);
             let ankles = ankle
                 .solutions
                 .map(|(p, r)| (wrap_near(p, reference[4]), wrap_near(r, reference[5])));
-            for (ai, (ap, ar)) in candidates(ankles, pick(branch.map(|b| b.ankle)), |(p, r)| {
-                s[4].violation(*p) + s[5].violation(*r)
-            }) {
+            for (ap, ar) in candidates(ankles, |(p, r)| s[4].violation(*p) + s[5].violation(*r)) {
                 // Hip: R1·R2·R3 = R(g · (e4·e5·e6)⁻¹); R3 fixes its own axis.
                 let hip_rot = g.rotation * (knee_rot * rot(4, ap) * rot(5, ar)).inverse();
-                let hip_sol =
-                    two_axis_rotation(&s[0].axis, &s[1].axis, &s[2].axis, &(hip_rot * s[2].axis));
-                let hips = hip_sol
-                    .solutions
-                    .map(|(y, r)| (wrap_near(y, yaw), wrap_near(r, reference[1])));
-                for (hi, (hy, hr)) in candidates(hips, pick(branch.map(|b| b.hip)), |(y, r)| {
-                    s[0].violation(*y) + s[1].violation(*r)
-                }) {
-                    let rest = (rot(0, hy) * rot(1, hr)).inverse() * hip_rot;
+                let pitch_axis = hip_rot * s[2].axis;
+                let hips = match known_yaw {
+                    // R2·R3 = R1⁻¹·R: one roll turns the pitch axis into place.
+                    Some(yaw_rot) => {
+                        let roll = rotation_onto(
+                            &s[1].axis,
+                            &s[2].axis,
+                            &yaw_rot.inverse_transform_vector(&pitch_axis),
+                        );
+                        [(yaw, wrap_near(roll, reference[1])); 2]
+                    }
+                    None => two_axis_rotation(&s[0].axis, &s[1].axis, &s[2].axis, &pitch_axis)
+                        .solutions
+                        .map(|(y, r)| (wrap_near(y, yaw), wrap_near(r, reference[1]))),
+                };
+                for (hy, hr) in candidates(hips, |(y, r)| s[0].violation(*y) + s[1].violation(*r)) {
+                    let yaw_rot = known_yaw.unwrap_or_else(|| rot(0, hy));
+                    let rest = (yaw_rot * rot(1, hr)).inverse() * hip_rot;
                     let hp = wrap_near(
                         rotation_onto(&s[2].axis, &probe, &(rest * probe)),
                         reference[2],
                     );
                     let q = [hy, hr, hp, knee_angle, ap, ar];
                     let c = cost(&q);
-                    // A fixed branch is taken whatever its cost (NaN included).
-                    if c < best_cost || branch.is_some() {
+                    if c < best_cost {
                         best_cost = c;
-                        best = (
-                            q,
-                            Branch {
-                                knee: ki,
-                                ankle: ai,
-                                hip: hi,
-                            },
-                        );
+                        best = q;
                     }
                 }
             }
@@ -474,13 +425,70 @@ impl LegIk {
     }
 }
 
-/// Which closed-form solution a leg seed took at each of its three two-way choices (index into
-/// the knee's, the ankle's and the hip's solution pair).
-#[derive(Debug, Clone, Copy, Default, PartialEq)]
-struct Branch {
-    knee: usize,
-    ankle: usize,
-    hip: usize,
+/// The pitch-plane condition of one target ([`LegIk::planar_yaw`]) with its yaw dependence made
+/// explicit: every scalar it is built from is `k₀ + k₁ cos ψ + k₂ sin ψ` in the hip yaw ψ, so an
+/// evaluation costs one `sin_cos` and a few dozen flops. u is the yawed hip roll axis, w the
+/// ankle roll axis (fixed by the target), d = A − H the ankle centre's target seen from the
+/// yawed hip centre.
+struct PitchPlane {
+    /// u · w.
+    roll_dot_ankle: [f64; 3],
+    /// u · d, m.
+    roll_along_m: [f64; 3],
+    /// w · d, m.
+    ankle_along_m: [f64; 3],
+    /// (u × w) · d, m.
+    normal_along_m: [f64; 3],
+    /// (pitch axis × u) · w: its sign keeps the pitch axis on its q = 0 side of u and w.
+    side: [f64; 3],
+    /// The leg's q = 0 invariants: pitch axis · u, pitch axis · w, pitch axis · d (m).
+    invariants: [f64; 3],
+}
+
+impl PitchPlane {
+    /// The coefficients for ankle roll axis `w` and ankle centre target `ankle` (seen from the
+    /// point on the yaw axis that the hip centre is split about), both in the base frame.
+    fn new(leg: &LegIk, w: &Vector3<f64>, ankle: &Vector3<f64>) -> PitchPlane {
+        let [roll, hip, hip_cross_roll, pitch_cross_roll] = &leg.yawed;
+        let dots = |v: &[Vector3<f64>; 3], x: &Vector3<f64>| v.map(|part| part.dot(x));
+        let mut roll_along_m = dots(roll, ankle);
+        roll_along_m[0] -= leg.roll_dot_hip_m;
+        let hip_along_w = dots(hip, w);
+        // u · (w × d) with w × d = w × A − w × R h, and u · (w × R h) = w · R (h × u).
+        let roll_along_normal = dots(roll, &w.cross(ankle));
+        let offset_along_w = dots(hip_cross_roll, w);
+        PitchPlane {
+            roll_dot_ankle: dots(roll, w),
+            roll_along_m,
+            ankle_along_m: [
+                w.dot(ankle) - hip_along_w[0],
+                -hip_along_w[1],
+                -hip_along_w[2],
+            ],
+            normal_along_m: [0, 1, 2].map(|i| roll_along_normal[i] - offset_along_w[i]),
+            side: dots(pitch_cross_roll, w),
+            invariants: leg.pitch_invariants,
+        }
+    }
+
+    /// How far the pitch axis that yaw `yaw_rad` implies misses the q = 0 offset between hip and
+    /// ankle centres along it, m (zero at the pitch-plane yaw). The pitch axis n = α u + β w +
+    /// γ (u × w) keeps its q = 0 angles to u and w (|n| = 1).
+    fn residual_m(&self, yaw_rad: f64) -> f64 {
+        let (sin, cos) = yaw_rad.sin_cos();
+        let at = |k: &[f64; 3]| k[0] + k[1] * cos + k[2] * sin;
+        let [k_roll, k_ankle, offset_m] = self.invariants;
+        let uw = at(&self.roll_dot_ankle);
+        let den = 1.0 - uw * uw;
+        let alpha = (k_roll - uw * k_ankle) / den;
+        let beta = (k_ankle - uw * k_roll) / den;
+        let gamma =
+            ((1.0 - alpha * alpha - beta * beta - 2.0 * alpha * beta * uw).max(0.0) / den).sqrt();
+        alpha * at(&self.roll_along_m)
+            + beta * at(&self.ankle_along_m)
+            + gamma.copysign(at(&self.side)) * at(&self.normal_along_m)
+            - offset_m
+    }
 }
 
 /// A root of `f` by secant steps from `start`, or an error holding `start` if a step is
@@ -574,23 +582,18 @@ fn knee_reach(
     (lo - slack - 1e-6, hi + slack + 1e-6)
 }
 
-/// The indexed candidates to try: those `wanted`, and of those within limits only, unless
-/// neither (or both) are: prunes the branch search. A single wanted candidate is always kept.
-fn candidates<T: Copy>(
+/// The candidates to try: those within limits only, unless neither is (prunes the branch
+/// search). Equal candidates (a solution without a second branch) are tried once.
+fn candidates<T: Copy + PartialEq>(
     candidates: [T; 2],
-    wanted: [bool; 2],
     violation: impl Fn(&T) -> f64,
-) -> impl Iterator<Item = (usize, T)> {
+) -> impl Iterator<Item = T> {
     let [a, b] = candidates;
-    let (keep_a, keep_b) = if wanted == [true; 2] {
-        let (va, vb) = (violation(&a), violation(&b));
-        (va == 0.0 || vb > 0.0, vb == 0.0 || va > 0.0)
-    } else {
-        (wanted[0], wanted[1])
-    };
+    let (va, vb) = (violation(&a), violation(&b));
+    let keep_a = va == 0.0 || vb > 0.0;
+    let keep_b = (vb == 0.0 || va > 0.0) && b != a;
     [a, b]
         .into_iter()
-        .enumerate()
         .zip([keep_a, keep_b])
         .filter(|(_, k)| *k)
         .map(|(c, _)| c)
@@ -617,6 +620,77 @@ fn from_residual(q_rad: [f64; 6], r: &[f64; 6]) -> IkSolution<6> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    use super::super::chain::Screw;
+
+    /// A leg shaped like Wolfgang's (hip yaw axis 23 mm behind the hip centre), its ankle pitch
+    /// axis turned by `ankle_skew_rad` about the forward axis (no longer parallel to the hip
+    /// pitch and knee).
+    fn offset_yaw_leg(ankle_skew_rad: f64) -> LegIk {
+        let joint = |axis: Vector3<f64>, point: [f64; 3], lower_rad: f64, upper_rad: f64| Screw {
+            axis: axis.normalize(),
+            point: Vector3::from(point),
+            lower_rad,
+            upper_rad,
+        };
+        let ankle_pitch = Vector3::new(0.0, ankle_skew_rad.cos(), ankle_skew_rad.sin());
+        let chain = Chain {
+            screws: [
+                joint(Vector3::z(), [-0.023, 0.05, 0.0], -0.8, 0.8),
+                joint(Vector3::x(), [0.0, 0.05, -0.04], -0.5, 0.5),
+                joint(Vector3::y(), [0.0, 0.05, -0.04], -1.2, 0.6),
+                joint(Vector3::y(), [0.0, 0.05, -0.21], 0.0, 2.2),
+                joint(ankle_pitch, [0.0, 0.05, -0.38], -1.0, 1.0),
+                joint(Vector3::x(), [0.0, 0.05, -0.38], -0.6, 0.6),
+            ],
+            home: Isometry3::translation(0.01, 0.05, -0.43),
+        };
+        LegIk::new(chain).expect("a leg this solver handles")
+    }
+
+    /// Worst position and orientation error of stand-alone solves of 200 poses from joint
+    /// angles in the middle 60 % of the ranges, and how many were flagged unreachable.
+    fn round_trip_errors(leg: &LegIk) -> (f64, f64, usize) {
+        let mut seed = 5_u64;
+        let mut unit = || {
+            seed = seed
+                .wrapping_mul(6_364_136_223_846_793_005)
+                .wrapping_add(1_442_695_040_888_963_407);
+            (seed >> 11) as f64 / (1_u64 << 53) as f64
+        };
+        let (mut position_m, mut orientation_rad, mut unreachable) = (0.0_f64, 0.0_f64, 0);
+        for _ in 0..200 {
+            let q = leg
+                .chain()
+                .screws
+                .map(|s| s.lower_rad + (0.2 + 0.6 * unit()) * (s.upper_rad - s.lower_rad));
+            let target = leg.forward(&q);
+            let sol = leg.solve(&target);
+            let reached = leg.forward(&sol.q_rad);
+            position_m =
+                position_m.max((reached.translation.vector - target.translation.vector).norm());
+            orientation_rad =
+                orientation_rad.max((target.rotation * reached.rotation.inverse()).angle());
+            unreachable += usize::from(!sol.reachable);
+        }
+        (position_m, orientation_rad, unreachable)
+    }
+
+    #[test]
+    fn an_offset_hip_yaw_is_solved_with_parallel_and_slightly_skewed_pitch_axes() {
+        // Parallel: the pitch-plane yaw and the closed form are exact. Skewed by 0.01 rad (half
+        // of what a model may have): the Newton polish removes the seed's error.
+        for skew_rad in [0.0, 0.01] {
+            let (position_m, orientation_rad, unreachable) =
+                round_trip_errors(&offset_yaw_leg(skew_rad));
+            assert_eq!(unreachable, 0, "skew {skew_rad}");
+            assert!(position_m < 1e-7, "skew {skew_rad}: {position_m} m");
+            assert!(
+                orientation_rad < 1e-7,
+                "skew {skew_rad}: {orientation_rad} rad"
+            );
+        }
+    }
 
     /// Like the pitch-plane condition of many targets: flat far from its root, steep near it.
     fn sigmoid(x: f64) -> f64 {
