@@ -442,6 +442,35 @@ impl PoseSpline {
         Ok(())
     }
 
+    /// Appends a knot at `t_s` with `pose` and velocities `velocity` (unit/s) on all six axes
+    /// and zero accelerations. Either all axes get the knot or, on error, none does.
+    ///
+    /// # Errors
+    /// As [`Spline::push`].
+    pub fn push_moving(
+        &mut self,
+        t_s: f64,
+        pose: [f64; 6],
+        velocity: [f64; 6],
+    ) -> Result<(), SplineError> {
+        let mut axes = self.axes;
+        for ((axis, &pos), &vel) in axes.iter_mut().zip(pose.iter()).zip(velocity.iter()) {
+            axis.push(Knot {
+                t_s,
+                pos,
+                vel,
+                acc: 0.0,
+            })?;
+        }
+        self.axes = axes;
+        Ok(())
+    }
+
+    /// The last knot of every axis, as `[x, y, z, roll, pitch, yaw]` positions.
+    pub fn last_pose(&self) -> [f64; 6] {
+        self.axes.map(|axis| axis.last_knot().pos)
+    }
+
     /// Samples all six axes at `t_s`.
     pub fn sample(&self, t_s: f64) -> [Sample; 6] {
         self.axes.map(|axis| axis.sample(t_s))

@@ -75,7 +75,9 @@ pub fn front(b: &mut PlanBuilder, p: &MotionParams) -> Result<(), SplineError> {
         "hands_side",
         f.time_hands_side_s,
         false,
-        key().hands(Pose6::new(0.0, l, 0.0, FRAC_PI_4, 0.0, FRAC_PI_2)),
+        key()
+            .hands(Pose6::new(0.0, l, 0.0, FRAC_PI_4, 0.0, FRAC_PI_2))
+            .on_arc(f.hands_arc),
     )?;
     b.phase(
         "hands_rotate",
@@ -95,7 +97,7 @@ pub fn front(b: &mut PlanBuilder, p: &MotionParams) -> Result<(), SplineError> {
         "hands_front",
         f.time_hands_front_s,
         false,
-        key().hands(hands_front),
+        key().hands(hands_front).on_arc(f.hands_arc),
     )?;
     let pulled = Pose6::new(-tx, -d / 2.0, -lf, 0.0, 0.0, 0.0);
     b.phase(

@@ -8,7 +8,7 @@
 //! RT contract: fixed-size and `Copy`; building and sampling allocate nothing and never panic.
 //! Building fails with a `Copy` [`SplineError`] (e.g. too many knots).
 
-use nalgebra::{Isometry3, Translation3};
+use nalgebra::{Isometry3, Translation3, Vector3};
 
 use crate::joints::{JointArray, Role};
 use crate::kinematics::Kinematics;
@@ -143,6 +143,9 @@ pub struct Keyframe {
     pub l_hand: Option<Pose6>,
     /// Right hand relative to its shoulder.
     pub r_hand: Option<Pose6>,
+    /// How far the hands' paths bend from the straight line towards the arc about the shoulder
+    /// (0: straight, 1: on the sphere through the two ends; see [`PlanBuilder::phase`]).
+    pub hands_arc: f64,
 }
 
 impl Keyframe {
@@ -157,6 +160,12 @@ impl Keyframe {
     pub fn hands(mut self, left: Pose6) -> Self {
         self.l_hand = Some(left);
         self.r_hand = Some(mirror(left));
+        self
+    }
+
+    /// The hands' paths bent towards the arc about the shoulder by `arc` (0–1).
+    pub fn on_arc(mut self, arc: f64) -> Self {
+        self.hands_arc = arc;
         self
     }
 
@@ -207,7 +216,8 @@ impl PlanBuilder {
         self.t_s
     }
 
-    /// Appends a phase of `duration_s` ending in keyframe `k`.
+    /// Appends a phase of `duration_s` ending in keyframe `k`. Every knot is at rest; a hand
+    /// moving with `k.hands_arc` > 0 gets a moving knot halfway (see [`arc_midpoint`]).
     pub fn phase(
         &mut self,
         name: &'static str,
@@ -227,10 +237,17 @@ impl PlanBuilder {
             (&mut self.plan.l_hand, k.l_hand),
             (&mut self.plan.r_hand, k.r_hand),
         ];
-        for (spline, pose) in pairs {
-            if let Some(p) = pose {
-                spline.push_rest(end, p.to_array())?;
+        for (i, (spline, pose)) in pairs.into_iter().enumerate() {
+            let Some(p) = pose else {
+                continue;
+            };
+            let is_hand = i >= 2;
+            if is_hand && k.hands_arc > 0.0 {
+                let (via, velocity) =
+                    arc_midpoint(&spline.last_pose(), &p.to_array(), duration_s, k.hands_arc);
+                spline.push_moving(self.t_s + 0.5 * duration_s, via, velocity)?;
             }
+            spline.push_rest(end, p.to_array())?;
         }
         *slot = Phase {
             name,
@@ -262,5 +279,140 @@ impl PlanBuilder {
     /// The finished plan.
     pub fn finish(self) -> MotionPlan {
         self.plan
+    }
+}
+
+/// The halfway knot (pose, velocity) of a hand move from pose `a` to `b` (relative to the
+/// shoulder, m and rad) over `duration_s`, its position bent by `arc` from the straight line
+/// towards the arc about the shoulder. With `arc` = 0 the knot is the straight rest-to-rest
+/// quintic's own midpoint (so the path is unchanged); with 1 it lies on the sphere of the ends'
+/// mean distance, moving along the great circle at the speed the quintic has halfway along it.
+/// Between the ends a stretched arm then swings about the shoulder instead of folding to follow
+/// the chord past it. Orientations and degenerate moves (an end at the shoulder, or the two ends
+/// opposite each other) keep the straight midpoint.
+fn arc_midpoint(a: &[f64; 6], b: &[f64; 6], duration_s: f64, arc: f64) -> ([f64; 6], [f64; 6]) {
+    /// Speed of a rest-to-rest quintic halfway, as a multiple of its mean speed.
+    const QUINTIC_PEAK: f64 = 1.875;
+    let mut via = [0.0; 6];
+    let mut velocity = [0.0; 6];
+    for ((v, dv), (ai, bi)) in via.iter_mut().zip(&mut velocity).zip(a.iter().zip(b)) {
+        *v = 0.5 * (ai + bi);
+        *dv = QUINTIC_PEAK * (bi - ai) / duration_s;
+    }
+    let (pa, pb) = (
+        Vector3::new(a[0], a[1], a[2]),
+        Vector3::new(b[0], b[1], b[2]),
+    );
+    let (ra, rb) = (pa.norm(), pb.norm());
+    let bisector = pa / ra + pb / rb;
+    let chord = pb - pa;
+    let tangent = chord - bisector * (bisector.dot(&chord) / bisector.norm_squared());
+    let usable = ra > 1e-6 && rb > 1e-6 && bisector.norm() > 1e-3 && tangent.norm() > 1e-9;
+    if !usable {
+        return (via, velocity);
+    }
+    let radius_m = 0.5 * (ra + rb);
+    let on_sphere = bisector.normalize() * radius_m;
+    let along_arc = tangent.normalize() * (QUINTIC_PEAK * radius_m * pa.angle(&pb) / duration_s);
+    for k in 0..3 {
+        via[k] += arc * (on_sphere[k] - via[k]);
+        velocity[k] += arc * (along_arc[k] - velocity[k]);
+    }
+    (via, velocity)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const DURATION_S: f64 = 0.5;
+
+    /// The hand spline of one phase from `a` to `b`, with the halfway knot for `arc` (if any).
+    fn hand_move(a: [f64; 6], b: [f64; 6], arc: Option<f64>) -> PoseSpline {
+        let mut spline = PoseSpline::new(0.0, a).expect("finite start");
+        if let Some(arc) = arc {
+            let (via, velocity) = arc_midpoint(&a, &b, DURATION_S, arc);
+            spline
+                .push_moving(0.5 * DURATION_S, via, velocity)
+                .expect("finite halfway knot");
+        }
+        spline.push_rest(DURATION_S, b).expect("finite end");
+        spline
+    }
+
+    /// Distances of the hand from the shoulder over the move, m: (smallest, largest).
+    fn radius_range_m(spline: &PoseSpline) -> (f64, f64) {
+        (0..=100)
+            .map(|i| {
+                let p = spline.position(DURATION_S * f64::from(i) / 100.0);
+                Vector3::new(p[0], p[1], p[2]).norm()
+            })
+            .fold((f64::INFINITY, 0.0_f64), |(lo, hi), r| {
+                (lo.min(r), hi.max(r))
+            })
+    }
+
+    /// Hanging down to stretched sideways (a quarter turn about the shoulder), turning the hand.
+    const DOWN: [f64; 6] = [0.0, 0.0, -0.4, 0.0, 0.0, 0.0];
+    const SIDE: [f64; 6] = [0.0, 0.4, 0.0, 0.3, 0.0, 1.5];
+
+    #[test]
+    fn without_arc_the_halfway_knot_leaves_the_straight_move_as_it_was() {
+        let (straight, with_knot) = (
+            hand_move(DOWN, SIDE, None),
+            hand_move(DOWN, SIDE, Some(0.0)),
+        );
+        for i in 0..=20 {
+            let t = DURATION_S * f64::from(i) / 20.0;
+            for (a, b) in straight.position(t).iter().zip(with_knot.position(t)) {
+                assert!((a - b).abs() < 1e-12, "t {t}: {a} vs {b}");
+            }
+        }
+        // The chord passes 0.28 m from the shoulder: a stretched arm folds to follow it.
+        let (closest, _) = radius_range_m(&straight);
+        assert!((closest - 0.4 * core::f64::consts::FRAC_1_SQRT_2).abs() < 1e-9);
+    }
+
+    #[test]
+    fn on_the_arc_the_hand_stays_near_its_reach_sphere_and_turns_as_on_the_chord() {
+        let arc = hand_move(DOWN, SIDE, Some(1.0));
+        let (closest, farthest) = radius_range_m(&arc);
+        // Each half is a quintic, not a circle: within 4 % of the radius (the chord dips 29 %).
+        assert!(
+            closest > 0.399 && farthest < 0.416,
+            "{closest}..{farthest} m"
+        );
+        let halfway = arc.position(0.5 * DURATION_S);
+        let expected = [
+            0.0,
+            0.4 * core::f64::consts::FRAC_1_SQRT_2,
+            -0.4 * core::f64::consts::FRAC_1_SQRT_2,
+        ];
+        for (p, e) in halfway.iter().zip(expected) {
+            assert!((p - e).abs() < 1e-12, "{halfway:?}");
+        }
+        // Orientation is interpolated as on the straight move.
+        let straight = hand_move(DOWN, SIDE, None);
+        for t in [0.1, 0.25, 0.4] {
+            let (a, b) = (arc.position(t), straight.position(t));
+            assert!(
+                a[3..]
+                    .iter()
+                    .zip(&b[3..])
+                    .all(|(x, y)| (x - y).abs() < 1e-12)
+            );
+        }
+    }
+
+    #[test]
+    fn a_degenerate_move_keeps_the_straight_midpoint() {
+        let up = [0.0, 0.0, 0.4, 0.0, 0.0, 0.0];
+        let at_shoulder = [0.0; 6];
+        for (a, b) in [(DOWN, up), (at_shoulder, SIDE)] {
+            let (via, _) = arc_midpoint(&a, &b, DURATION_S, 1.0);
+            for k in 0..6 {
+                assert!((via[k] - 0.5 * (a[k] + b[k])).abs() < 1e-15, "{via:?}");
+            }
+        }
     }
 }
