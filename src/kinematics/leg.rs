@@ -362,8 +362,9 @@ impl LegIk {
         // Knee: |e4·A − H| = |A_target − e1·H|.
         let reach = (ankle_target - hip).norm();
         let knee = rotation_for_distance(&s[3].axis, &s[3].point, &a, &h, reach);
-        // Every knee × ankle branch is tried; the hip branch (its two solutions differ by about
-        // π in yaw) is picked within each. Cheapest within limits, then nearest the reference.
+        // Every knee × ankle branch is tried, and within each the hip's solutions (two, about π
+        // apart in yaw, or the one for a known yaw). Cheapest within limits, then nearest the
+        // reference.
         let rot = |i: usize, angle: f64| s[i].rotation(angle);
         let x = g.inverse_transform_point(&Point3::from(*hip)).coords - a;
         let probe = self.pitch_probe;

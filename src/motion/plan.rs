@@ -231,20 +231,20 @@ impl PlanBuilder {
             .phases
             .get_mut(self.plan.phase_count)
             .ok_or(SplineError::TooManyKnots)?;
-        let pairs = [
-            (&mut self.plan.r_sole, k.r_sole),
-            (&mut self.plan.l_sole_in_r, k.l_sole_in_r),
-            (&mut self.plan.l_hand, k.l_hand),
-            (&mut self.plan.r_hand, k.r_hand),
+        // (spline, its keyframe, how far its path bends onto the arc about the shoulder)
+        let moves = [
+            (&mut self.plan.r_sole, k.r_sole, 0.0),
+            (&mut self.plan.l_sole_in_r, k.l_sole_in_r, 0.0),
+            (&mut self.plan.l_hand, k.l_hand, k.hands_arc),
+            (&mut self.plan.r_hand, k.r_hand, k.hands_arc),
         ];
-        for (i, (spline, pose)) in pairs.into_iter().enumerate() {
+        for (spline, pose, arc) in moves {
             let Some(p) = pose else {
                 continue;
             };
-            let is_hand = i >= 2;
-            if is_hand && k.hands_arc > 0.0 {
+            if arc > 0.0 {
                 let (via, velocity) =
-                    arc_midpoint(&spline.last_pose(), &p.to_array(), duration_s, k.hands_arc);
+                    arc_midpoint(&spline.last_pose(), &p.to_array(), duration_s, arc);
                 spline.push_moving(self.t_s + 0.5 * duration_s, via, velocity)?;
             }
             spline.push_rest(end, p.to_array())?;
@@ -304,11 +304,13 @@ fn arc_midpoint(a: &[f64; 6], b: &[f64; 6], duration_s: f64, arc: f64) -> ([f64;
         Vector3::new(b[0], b[1], b[2]),
     );
     let (ra, rb) = (pa.norm(), pb.norm());
+    if ra < 1e-6 || rb < 1e-6 {
+        return (via, velocity);
+    }
     let bisector = pa / ra + pb / rb;
     let chord = pb - pa;
     let tangent = chord - bisector * (bisector.dot(&chord) / bisector.norm_squared());
-    let usable = ra > 1e-6 && rb > 1e-6 && bisector.norm() > 1e-3 && tangent.norm() > 1e-9;
-    if !usable {
+    if bisector.norm() < 1e-3 || tangent.norm() < 1e-9 {
         return (via, velocity);
     }
     let radius_m = 0.5 * (ra + rb);
