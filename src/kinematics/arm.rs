@@ -17,7 +17,7 @@ use nalgebra::{Isometry3, Point3, Vector3};
 
 use super::chain::{Chain, ChainState};
 use super::leg::wrap_near;
-use super::refine::{Objective, PoseGoal, refine, refine_from};
+use super::refine::{Objective, PoseGoal, Residual, refine, refine_from};
 use super::subproblems::{line_meeting, rotation_for_distance, two_axis_rotation};
 use super::{IkSolution, REACH_TOLERANCE, REFINE_TOLERANCE, TRACKING_STEPS};
 
@@ -299,12 +299,14 @@ struct HandGoal {
     goal: Vector3<f64>,
 }
 
-impl Objective<3, 3> for HandGoal {
-    fn residual(&self, st: &ChainState<3>) -> [f64; 3] {
-        let d = self.goal - st.tip.translation.vector;
+impl Residual<3> for HandGoal {
+    fn residual(&self, tip: &Isometry3<f64>) -> [f64; 3] {
+        let d = self.goal - tip.translation.vector;
         [d.x, d.y, d.z]
     }
+}
 
+impl Objective<3, 3> for HandGoal {
     fn jacobian(&self, st: &ChainState<3>) -> [[f64; 3]; 3] {
         let p = st.tip.translation.vector;
         let mut jac = [[0.0; 3]; 3];

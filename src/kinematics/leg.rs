@@ -4,11 +4,11 @@
 //! knee, ankle pitch, ankle roll; hip roll and pitch axes meet in the hip centre H, ankle pitch
 //! and roll axes meet in the ankle centre A, hip pitch, knee and ankle pitch are parallel. The hip
 //! yaw axis may miss H (Wolfgang's is 23 mm behind it): the yaw angle is then found first, from a
-//! scalar equation (the pitch plane, a few secant steps), and the hip roll and pitch follow from
-//! it. Target: the sole frame's pose in the base frame (m, rad).
+//! scalar equation (the pitch plane: a closed-form start for perpendicular roll axes, then a few
+//! secant steps), and the hip roll and pitch follow from it. Target: the sole frame's pose in the base frame (m, rad).
 //!
 //! Cost (stand-alone): one closed-form pass over all branches, exact for the bundled robots, and
-//! one forward pass that checks it; axes that miss their ideal by a little (e.g. rounded model
+//! one forward pass of the tip that checks it; axes that miss their ideal by a little (e.g. rounded model
 //! figures) add a Newton step or two. In a running motion: one Newton step from the previous
 //! goals. Every residual evaluation also yields the chain state the next Jacobian is built from
 //! (one forward pass per Newton step).
@@ -21,7 +21,7 @@
 use nalgebra::{Isometry3, Point3, UnitQuaternion, Vector3};
 
 use super::chain::Chain;
-use super::refine::{PoseGoal, refine};
+use super::refine::{PoseGoal, Residual, refine};
 use super::subproblems::{line_meeting, rotation_for_distance, rotation_onto, two_axis_rotation};
 use super::{IkSolution, REACH_TOLERANCE, REFINE_TOLERANCE, TRACKING_STEPS};
 
@@ -261,8 +261,16 @@ impl LegIk {
         };
         for i in 0..starts {
             let seed = self.closed_form(target, reference, s[0].clamp(start(i)), exhaustive);
-            let refined = refine(&self.chain, seed, REFINE_TOLERANCE, steps, &goal);
-            let sol = from_residual(refined.q, &refined.residual);
+            // An exact seed (the bundled robots' legs) needs only its tip checked.
+            let q = self.chain.clamp(&seed);
+            let r = goal.residual(&self.chain.forward(&q));
+            let sol = if r.iter().map(|v| v * v).sum::<f64>() < REFINE_TOLERANCE * REFINE_TOLERANCE
+            {
+                from_residual(q, &r)
+            } else {
+                let refined = refine(&self.chain, q, REFINE_TOLERANCE, steps, &goal);
+                from_residual(refined.q, &refined.residual)
+            };
             if sol.reachable {
                 return sol;
             }
@@ -329,17 +337,19 @@ impl LegIk {
             &(ankle_target - s[0].point),
         );
         let f = |yaw: f64| plane.residual_m(yaw);
-        // The secant from the start usually settles in a few steps. Started on a flat stretch
-        // of f it can leave the joint range or find a root beyond it; over the range f then
-        // mostly changes sign once, and a bracketed search finds that root.
+        // The secant starts at the perpendicular yaw nearest the start, which it then settles
+        // in a step or two. Should it leave the joint range or find a root beyond it (started
+        // on a flat stretch of f), a bracketed search over the range finds the root there: f
+        // mostly changes sign once over it.
         let (lower, upper) = (s[0].lower_rad, s[0].upper_rad);
-        let secant = secant_root(&f, initial_yaw);
+        let start = plane.perpendicular_yaw(initial_yaw, lower, upper);
+        let secant = secant_root(&f, start);
         match secant {
             Ok(yaw) if !search_range || (lower..=upper).contains(&yaw) => yaw,
             Err(last) if !search_range => last,
             _ => bracketed_root(&f, lower, upper)
                 .or(secant.ok())
-                .unwrap_or(initial_yaw),
+                .unwrap_or(start),
         }
     }
 
@@ -377,6 +387,8 @@ impl LegIk {
                     .sum::<f64>()
                 + (q[0] - yaw).abs()
         };
+        // A known yaw's hip roll axis, turned by it (for the hip pitch below).
+        let yawed_roll_axis = known_yaw.map(|yaw_rot| yaw_rot * s[1].axis);
         let mut best = [0.0; 6];
         let mut best_cost = f64::INFINITY;
         let knees = [knee.plus_rad, knee.minus_rad].map(|k| wrap_near(k, reference[3]));
@@ -407,12 +419,19 @@ impl LegIk {
                         .map(|(y, r)| (wrap_near(y, yaw), wrap_near(r, reference[1]))),
                 };
                 for (hy, hr) in candidates(hips, |(y, r)| s[0].violation(*y) + s[1].violation(*r)) {
-                    let yaw_rot = known_yaw.unwrap_or_else(|| rot(0, hy));
-                    let rest = (yaw_rot * rot(1, hr)).inverse() * hip_rot;
-                    let hp = wrap_near(
-                        rotation_onto(&s[2].axis, &probe, &(rest * probe)),
-                        reference[2],
-                    );
+                    let pitch = match yawed_roll_axis {
+                        // R2 fixes its own axis, so R3 turns (R1·R2·R3)⁻¹·R1·(roll axis) back onto it.
+                        Some(roll_axis) => rotation_onto(
+                            &s[2].axis,
+                            &hip_rot.inverse_transform_vector(&roll_axis),
+                            &s[1].axis,
+                        ),
+                        None => {
+                            let rest = (rot(0, hy) * rot(1, hr)).inverse() * hip_rot;
+                            rotation_onto(&s[2].axis, &probe, &(rest * probe))
+                        }
+                    };
+                    let hp = wrap_near(pitch, reference[2]);
                     let q = [hy, hr, hp, knee_angle, ap, ar];
                     let c = cost(&q);
                     if c < best_cost {
@@ -470,6 +489,31 @@ impl PitchPlane {
             side: dots(pitch_cross_roll, w),
             invariants: leg.pitch_invariants,
         }
+    }
+
+    /// The yaw within `[lower, upper]` nearest `near` at which the pitch axis, taken
+    /// perpendicular to u and w (n ∥ u × w), passes through both centres: (u × w) · d =
+    /// k₀ + k₁ cos ψ + k₂ sin ψ = 0, two roots in closed form. That is the pitch-plane yaw of
+    /// a leg whose roll axes are perpendicular to the pitch axes and whose centres share a pitch
+    /// plane, and close to it for the bundled legs (Wolfgang's left hip and ankle centres lie
+    /// 1.5 mm apart along the pitch axis). `near` when neither root lies in the range.
+    fn perpendicular_yaw(&self, near: f64, lower: f64, upper: f64) -> f64 {
+        let [k0, k1, k2] = self.normal_along_m;
+        let amplitude = (k1 * k1 + k2 * k2).sqrt();
+        // Also catches a NaN amplitude.
+        if amplitude.partial_cmp(&k0.abs()) != Some(core::cmp::Ordering::Greater) {
+            return near;
+        }
+        // k₁ cos ψ + k₂ sin ψ = amplitude · cos(ψ − phase).
+        let phase = k2.atan2(k1);
+        let spread = (-k0 / amplitude).acos();
+        let middle = 0.5 * (lower + upper);
+        [phase + spread, phase - spread]
+            .map(|root| wrap_near(root, middle))
+            .into_iter()
+            .filter(|root| (lower..=upper).contains(root))
+            .min_by(|a, b| (a - near).abs().total_cmp(&(b - near).abs()))
+            .unwrap_or(near)
     }
 
     /// How far the pitch axis that yaw `yaw_rad` implies misses the q = 0 offset between hip and
@@ -600,10 +644,14 @@ fn candidates<T: Copy + PartialEq>(
         .map(|(c, _)| c)
 }
 
-/// `angle` shifted by whole turns to lie within π of `center`.
+/// `angle` shifted by whole turns to lie within π of `center`. The turns are rounded by adding
+/// and taking away 1.5 · 2⁵² (exact below 2⁵¹ turns): baseline x86-64 has no rounding
+/// instruction, and `f64::round` is a library call there (this runs a dozen times per solve).
 pub(crate) fn wrap_near(angle: f64, center: f64) -> f64 {
+    const ROUNDER: f64 = 6_755_399_441_055_744.0;
     let tau = core::f64::consts::TAU;
-    angle - ((angle - center) / tau).round() * tau
+    let turns = (angle - center) / tau;
+    angle - ((turns + ROUNDER) - ROUNDER) * tau
 }
 
 /// An IK result from the refinement's final residual (no extra forward kinematics).
@@ -623,6 +671,23 @@ mod tests {
     use super::*;
 
     use super::super::chain::Screw;
+
+    #[test]
+    fn wrap_near_shifts_by_whole_turns_to_within_half_a_turn() {
+        let tau = core::f64::consts::TAU;
+        for center in [-7.0, -3.1, 0.0, 0.4, 2.9, 40.0] {
+            for turns in [-1000.0, -3.0, -1.0, 0.0, 1.0, 2.0, 1e6] {
+                for offset in [-3.1, -1.0, 0.0, 0.5, 3.1] {
+                    let angle = center + offset + turns * tau;
+                    let wrapped = wrap_near(angle, center);
+                    let moved_turns = (angle - wrapped) / tau;
+                    assert!((wrapped - center - offset).abs() < 1e-8 * (1.0 + turns.abs()));
+                    assert!((moved_turns - moved_turns.round()).abs() < 1e-9);
+                }
+            }
+        }
+        assert!(wrap_near(f64::NAN, 0.0).is_nan());
+    }
 
     /// A leg shaped like Wolfgang's (hip yaw axis 23 mm behind the hip centre), its ankle pitch
     /// axis turned by `ankle_skew_rad` about the forward axis (no longer parallel to the hip

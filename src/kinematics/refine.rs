@@ -23,11 +23,16 @@ const STALL_RATIO: f64 = 0.99;
 /// step, the first, nearly undamped factor would repeat that step and is skipped).
 const DAMPING_LADDER: [f64; 4] = [1e-9, 1e-4, 1e-2, 1e-1];
 
-/// What the refinement drives to zero: a residual `target − current` of `M` scalars and its
-/// Jacobian `∂current/∂q` (M × N), both from the chain's state (one forward pass serves both).
-pub trait Objective<const N: usize, const M: usize> {
-    /// `target − current` at the chain state.
-    fn residual(&self, state: &ChainState<N>) -> [f64; M];
+/// The residual `target − current` of `M` scalars that a refinement drives to zero, from the
+/// tip frame alone (a check needs no more than [`Chain::forward`]).
+pub trait Residual<const M: usize> {
+    /// `target − current` for the chain's tip frame `tip` (base frame).
+    fn residual(&self, tip: &Isometry3<f64>) -> [f64; M];
+}
+
+/// A [`Residual`] with its Jacobian `∂current/∂q` (M × N) from the chain's state (one pass of
+/// [`Chain::state`] serves both).
+pub trait Objective<const N: usize, const M: usize>: Residual<M> {
     /// `∂current/∂q` at the chain state.
     fn jacobian(&self, state: &ChainState<N>) -> [[f64; N]; M];
 }
@@ -42,14 +47,15 @@ pub struct PoseGoal<'a> {
     pub orientation_weight_m: f64,
 }
 
-impl<const N: usize> Objective<N, 6> for PoseGoal<'_> {
-    fn residual(&self, st: &ChainState<N>) -> [f64; 6] {
-        let dp = self.target.translation.vector - st.tip.translation.vector;
-        let dr =
-            self.orientation_weight_m * rotation_error(&self.target.rotation, &st.tip.rotation);
+impl Residual<6> for PoseGoal<'_> {
+    fn residual(&self, tip: &Isometry3<f64>) -> [f64; 6] {
+        let dp = self.target.translation.vector - tip.translation.vector;
+        let dr = self.orientation_weight_m * rotation_error(&self.target.rotation, &tip.rotation);
         [dp.x, dp.y, dp.z, dr.x, dr.y, dr.z]
     }
+}
 
+impl<const N: usize> Objective<N, 6> for PoseGoal<'_> {
     fn jacobian(&self, st: &ChainState<N>) -> [[f64; N]; 6] {
         let p = st.tip.translation.vector;
         let mut jac = [[0.0; N]; 6];
@@ -201,7 +207,7 @@ pub fn refine_from<const N: usize, const M: usize>(
     objective: &impl Objective<N, M>,
 ) -> Refined<N, M> {
     let (mut q, mut state) = (q, state);
-    let mut r = objective.residual(&state);
+    let mut r = objective.residual(&state.tip);
     let mut cost = norm_sq(&r);
     for _ in 0..max_iterations {
         if cost.is_nan() || cost < tolerance * tolerance {
@@ -228,7 +234,7 @@ pub fn refine_from<const N: usize, const M: usize>(
             }
             let candidate = chain.clamp(&candidate);
             let state2 = chain.state(&candidate);
-            let r2 = objective.residual(&state2);
+            let r2 = objective.residual(&state2.tip);
             let c2 = norm_sq(&r2);
             if c2 < cost {
                 // Less than 1 % progress: an unreachable target's closest point (or a stall)
