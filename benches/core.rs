@@ -73,7 +73,7 @@ fn bench_spline(c: &mut Criterion) {
         .plan(&zero_start_pose(&model), &params)
         .expect("front plan");
     let splines: [PoseSpline; 4] = plan.splines().map(|s| *s);
-    let knots: Vec<usize> = splines.iter().map(|s| s.axes[0].knot_count()).collect();
+    let knots: Vec<usize> = splines.iter().map(|s| s.axes()[0].knot_count()).collect();
     let duration = plan.duration_s();
     eprintln!(
         "spline: wolfgang front plan, {duration:.2} s, knots per pose spline (x axis) {knots:?}"

@@ -112,16 +112,21 @@ pub enum SplineError {
 }
 
 /// One quintic polynomial piece between two knots (paper eq. 1–2).
+///
+/// Laid out as two cache lines, one per half of the segment: a sample reads one of them.
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[repr(C, align(64))]
 pub struct Segment {
     /// Start time, s.
     t0_s: f64,
+    /// Middle time `t0 + T/2`, s: samples up to it use `coeffs`, later ones `end_coeffs`.
+    mid_s: f64,
+    /// Coefficients `c0..c5` of the polynomial in `τ = t − t0` (τ in s), paper eq. 2.
+    coeffs: [f64; 6],
     /// End time, s (the end knot's time, kept exactly rather than recomputed as `t0 + T`).
     t1_s: f64,
     /// Duration `T = t1 − t0 > 0`, s.
     duration_s: f64,
-    /// Coefficients `c0..c5` of the polynomial in `τ = t − t0` (τ in s), paper eq. 2.
-    coeffs: [f64; 6],
     /// The same polynomial expanded about the end, in `σ = t − t1` (σ in s). Used for the second
     /// half of the segment, so that the end knot's values are met to rounding instead of through
     /// the cancellation of large terms (which costs ~1e-8 in acceleration for 10 ms segments).
@@ -132,9 +137,10 @@ impl Segment {
     /// Placeholder for unused slots of a [`Spline`]; never sampled.
     const UNUSED: Segment = Segment {
         t0_s: 0.0,
+        mid_s: 0.5,
+        coeffs: [0.0; 6],
         t1_s: 1.0,
         duration_s: 1.0,
-        coeffs: [0.0; 6],
         end_coeffs: [0.0; 6],
     };
 
@@ -181,9 +187,10 @@ impl Segment {
         }
         let segment = Segment {
             t0_s: start.t_s,
+            mid_s: start.t_s + 0.5 * t,
+            coeffs,
             t1_s: end.t_s,
             duration_s: t,
-            coeffs,
             end_coeffs,
         };
         // A cheap guard against overflow inside the polynomial.
@@ -203,17 +210,11 @@ impl Segment {
     /// coefficients of paper eq. 2), the second half from the same polynomial expanded about
     /// `t1_s`, so both knots are met to rounding.
     pub fn sample(&self, t_s: f64) -> Sample {
-        if t_s.is_nan() || t_s <= self.t0_s {
-            return horner(&self.coeffs, 0.0);
-        }
-        if t_s >= self.t1_s {
-            return horner(&self.end_coeffs, 0.0);
-        }
-        let tau = t_s - self.t0_s;
-        if tau <= 0.5 * self.duration_s {
-            horner(&self.coeffs, tau)
+        // Each half reads only its own cache line (`f64::max` / `min` turn a NaN offset into 0).
+        if t_s.is_nan() || t_s <= self.mid_s {
+            horner(&self.coeffs, (t_s - self.t0_s).max(0.0))
         } else {
-            horner(&self.end_coeffs, t_s - self.t1_s)
+            horner(&self.end_coeffs, (t_s - self.t1_s).min(0.0))
         }
     }
 
@@ -268,14 +269,21 @@ fn horner(c: &[f64; 6], x: f64) -> Sample {
 
 /// A scalar piecewise quintic spline through 1 to [`MAX_KNOTS`] knots at strictly increasing
 /// times. Fixed-size storage, no allocation.
+///
+/// Laid out for a sample to touch few cache lines: the knot count and times first (what the
+/// search reads), then the segments (one line per sample), then the full knots (read only before
+/// the first or after the last knot).
 #[derive(Debug, Clone, Copy)]
+#[repr(C)]
 pub struct Spline {
-    /// Knots; only the first `len` are meaningful.
-    knots: [Knot; MAX_KNOTS],
-    /// Segments; segment `i` joins knots `i` and `i + 1`. Only the first `len − 1` are meaningful.
-    segments: [Segment; MAX_SEGMENTS],
     /// Number of knots in use, `1..=MAX_KNOTS`.
     len: usize,
+    /// Knot times, s (a copy of the knots' `t_s`); only the first `len` are meaningful.
+    times_s: [f64; MAX_KNOTS],
+    /// Segments; segment `i` joins knots `i` and `i + 1`. Only the first `len − 1` are meaningful.
+    segments: [Segment; MAX_SEGMENTS],
+    /// Knots; only the first `len` are meaningful.
+    knots: [Knot; MAX_KNOTS],
 }
 
 impl PartialEq for Spline {
@@ -293,9 +301,10 @@ impl Spline {
     pub fn new(first: Knot) -> Result<Spline, SplineError> {
         first.validate()?;
         Ok(Spline {
-            knots: [first; MAX_KNOTS],
-            segments: [Segment::UNUSED; MAX_SEGMENTS],
             len: 1,
+            times_s: [first.t_s; MAX_KNOTS],
+            segments: [Segment::UNUSED; MAX_SEGMENTS],
+            knots: [first; MAX_KNOTS],
         })
     }
 
@@ -312,13 +321,15 @@ impl Spline {
             return Err(SplineError::TooManyKnots);
         }
         let segment = Segment::new(self.last_knot(), knot)?;
-        let (Some(knot_slot), Some(segment_slot)) = (
+        let (Some(knot_slot), Some(time_slot), Some(segment_slot)) = (
             self.knots.get_mut(self.len),
+            self.times_s.get_mut(self.len),
             self.segments.get_mut(self.len - 1),
         ) else {
             return Err(SplineError::TooManyKnots);
         };
         *knot_slot = knot;
+        *time_slot = knot.t_s;
         *segment_slot = segment;
         self.len += 1;
         Ok(())
@@ -348,22 +359,37 @@ impl Spline {
     /// Before the first knot (or for a NaN time) this is the first knot's position, velocity and
     /// acceleration; at or after the last knot it is the last knot's.
     pub fn sample(&self, t_s: f64) -> Sample {
-        let first = self.first_knot();
-        if t_s.is_nan() || t_s < first.t_s {
-            return first.sample();
+        self.sample_at(self.locate(t_s), t_s)
+    }
+
+    /// Where `t_s` falls among the knots (a binary search over the knot times).
+    fn locate(&self, t_s: f64) -> Place {
+        let times = self.times_s.get(..self.len).unwrap_or(&self.times_s);
+        let (Some(&first_s), Some(&last_s)) = (times.first(), times.last()) else {
+            return Place::First;
+        };
+        if t_s.is_nan() || t_s < first_s {
+            return Place::First;
         }
-        let last = self.last_knot();
-        if t_s >= last.t_s {
-            return last.sample();
+        if t_s >= last_s {
+            return Place::Last;
         }
-        // first.t_s <= t_s < last.t_s: the number of knots at or before t_s is in 1..len.
-        let at_or_before = self.active_knots().partition_point(|k| k.t_s <= t_s);
-        match at_or_before
-            .checked_sub(1)
-            .and_then(|i| self.segments.get(i))
-        {
-            Some(segment) => segment.sample(t_s),
-            None => first.sample(),
+        // first_s <= t_s < last_s: the number of knots at or before t_s is in 1..len.
+        match times.partition_point(|&k| k <= t_s).checked_sub(1) {
+            Some(i) => Place::Segment(i),
+            None => Place::First,
+        }
+    }
+
+    /// The sample at `t_s`, which lies at `place` on this spline's knot times.
+    fn sample_at(&self, place: Place, t_s: f64) -> Sample {
+        match place {
+            Place::First => self.first_knot().sample(),
+            Place::Last => self.last_knot().sample(),
+            Place::Segment(i) => self
+                .segments
+                .get(i)
+                .map_or_else(|| self.first_knot().sample(), |segment| segment.sample(t_s)),
         }
     }
 
@@ -406,12 +432,24 @@ impl Spline {
     }
 }
 
+/// Where a time falls on a spline's knots.
+#[derive(Debug, Clone, Copy)]
+enum Place {
+    /// Before the first knot (or a NaN time).
+    First,
+    /// At or after the last knot.
+    Last,
+    /// Within segment `i` (from knot `i` to knot `i + 1`).
+    Segment(usize),
+}
+
 /// Six scalar splines for one end-effector pose: x, y, z (m), roll, pitch, yaw (rad), relative to
 /// the base frame. Roll, pitch and yaw are interpolated per axis (no unwrapping).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct PoseSpline {
-    /// The six axes, in the order x, y, z, roll, pitch, yaw.
-    pub axes: [Spline; 6],
+    /// The six axes, in the order x, y, z, roll, pitch, yaw. They share their knot times (every
+    /// knot is pushed onto all six), so one search locates a time on all of them.
+    axes: [Spline; 6],
 }
 
 impl PoseSpline {
@@ -471,14 +509,21 @@ impl PoseSpline {
         self.axes.map(|axis| axis.last_knot().pos)
     }
 
+    /// The six axes, in the order x, y, z, roll, pitch, yaw.
+    pub fn axes(&self) -> &[Spline; 6] {
+        &self.axes
+    }
+
     /// Samples all six axes at `t_s`.
     pub fn sample(&self, t_s: f64) -> [Sample; 6] {
-        self.axes.map(|axis| axis.sample(t_s))
+        let [x, ..] = &self.axes;
+        let place = x.locate(t_s);
+        self.axes.map(|axis| axis.sample_at(place, t_s))
     }
 
     /// Positions of all six axes at `t_s`: `[x, y, z, roll, pitch, yaw]` (m, rad).
     pub fn position(&self, t_s: f64) -> [f64; 6] {
-        self.axes.map(|axis| axis.sample(t_s).pos)
+        self.sample(t_s).map(|s| s.pos)
     }
 
     /// Time of the first knot (the earliest over the axes), s.
@@ -856,6 +901,25 @@ mod tests {
             Err(SplineError::NonPositiveDuration)
         );
         assert_eq!(p, before);
+    }
+
+    #[test]
+    fn a_pose_spline_samples_each_axis_as_the_axis_alone() {
+        let mut p = PoseSpline::new(0.5, [0.0, 0.1, -0.3, 0.0, 0.2, -0.1]).unwrap();
+        p.push_moving(
+            0.9,
+            [0.05, 0.2, -0.25, 0.3, 0.0, 0.1],
+            [0.2, -0.1, 0.3, 1.0, -0.5, 0.4],
+        )
+        .unwrap();
+        p.push_rest(1.3, [0.1, 0.1, -0.2, 0.5, -0.2, 0.3]).unwrap();
+        p.push_rest(2.0, [0.0, 0.0, -0.2, 0.1, 0.1, 0.0]).unwrap();
+        for t in [f64::NAN, 0.0, 0.5, 0.6, 0.9, 1.1, 1.3, 1.99, 2.0, 3.0] {
+            let together = p.sample(t);
+            for (axis, sample) in p.axes().iter().zip(together) {
+                assert_eq!(axis.sample(t), sample, "t = {t}");
+            }
+        }
     }
 
     #[test]
