@@ -3,7 +3,7 @@
 //! same leg targets for comparison (its accuracy is printed before it is timed).
 //!
 //! The engine tick is timed twice: on a fresh copy of each snapshot in a batch (`tick_*`: the
-//! 64 KB engine, most of it the motion plan's splines, is cold in the cache, so the spline
+//! 72 KB engine, most of it the motion plan's splines, is cold in the cache, so the spline
 //! lookups miss), and on one resident engine that the snapshot was copied into just before the
 //! tick (`tick_*_warm`: cache-resident, as in a loop that ticks the same engine every period).
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic, missing_docs)]
