@@ -119,14 +119,12 @@ pub enum SplineError {
 pub struct Segment {
     /// Start time, s.
     t0_s: f64,
-    /// Middle time `t0 + T/2`, s: samples up to it use `coeffs`, later ones `end_coeffs`.
+    /// Middle time `t0 + (t1 − t0)/2`, s: samples up to it use `coeffs`, later ones `end_coeffs`.
     mid_s: f64,
     /// Coefficients `c0..c5` of the polynomial in `τ = t − t0` (τ in s), paper eq. 2.
     coeffs: [f64; 6],
     /// End time, s (the end knot's time, kept exactly rather than recomputed as `t0 + T`).
     t1_s: f64,
-    /// Duration `T = t1 − t0 > 0`, s.
-    duration_s: f64,
     /// The same polynomial expanded about the end, in `σ = t − t1` (σ in s). Used for the second
     /// half of the segment, so that the end knot's values are met to rounding instead of through
     /// the cancellation of large terms (which costs ~1e-8 in acceleration for 10 ms segments).
@@ -140,7 +138,6 @@ impl Segment {
         mid_s: 0.5,
         coeffs: [0.0; 6],
         t1_s: 1.0,
-        duration_s: 1.0,
         end_coeffs: [0.0; 6],
     };
 
@@ -190,7 +187,6 @@ impl Segment {
             mid_s: start.t_s + 0.5 * t,
             coeffs,
             t1_s: end.t_s,
-            duration_s: t,
             end_coeffs,
         };
         // A cheap guard against overflow inside the polynomial.
@@ -230,7 +226,7 @@ impl Segment {
 
     /// Duration `t1_s − t0_s`, s.
     pub fn duration_s(&self) -> f64 {
-        self.duration_s
+        self.t1_s - self.t0_s
     }
 
     /// Polynomial coefficients `c0..c5` in `τ = t − t0_s` (paper eq. 2).

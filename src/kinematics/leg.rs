@@ -5,11 +5,12 @@
 //! and roll axes meet in the ankle centre A, hip pitch, knee and ankle pitch are parallel. The hip
 //! yaw axis may miss H (Wolfgang's is 23 mm behind it): the yaw angle is then found first, from a
 //! scalar equation (the pitch plane: a closed-form start for perpendicular roll axes, then a few
-//! secant steps), and the hip roll and pitch follow from it. Target: the sole frame's pose in the base frame (m, rad).
+//! secant steps), and the hip roll and pitch follow from it. Target: the sole frame's pose in
+//! the base frame (m, rad).
 //!
 //! Cost (stand-alone): one closed-form pass over all branches, exact for the bundled robots, and
-//! one forward pass of the tip that checks it; axes that miss their ideal by a little (e.g. rounded model
-//! figures) add a Newton step or two. In a running motion: one Newton step from the previous
+//! one forward pass of the tip that checks it; axes that miss their ideal by a little (e.g.
+//! rounded model figures) add a Newton step or two. In a running motion: one Newton step from the previous
 //! goals. Every residual evaluation also yields the chain state the next Jacobian is built from
 //! (one forward pass per Newton step).
 //!
@@ -21,7 +22,7 @@
 use nalgebra::{Isometry3, Point3, UnitQuaternion, Vector3};
 
 use super::chain::Chain;
-use super::refine::{PoseGoal, Residual, refine};
+use super::refine::{PoseGoal, Residual, norm_sq, refine};
 use super::subproblems::{line_meeting, rotation_for_distance, rotation_onto, two_axis_rotation};
 use super::{IkSolution, REACH_TOLERANCE, REFINE_TOLERANCE, TRACKING_STEPS};
 
@@ -264,8 +265,7 @@ impl LegIk {
             // An exact seed (the bundled robots' legs) needs only its tip checked.
             let q = self.chain.clamp(&seed);
             let r = goal.residual(&self.chain.forward(&q));
-            let sol = if r.iter().map(|v| v * v).sum::<f64>() < REFINE_TOLERANCE * REFINE_TOLERANCE
-            {
+            let sol = if norm_sq(&r) < REFINE_TOLERANCE * REFINE_TOLERANCE {
                 from_residual(q, &r)
             } else {
                 let refined = refine(&self.chain, q, REFINE_TOLERANCE, steps, &goal);
@@ -420,7 +420,8 @@ impl LegIk {
                 };
                 for (hy, hr) in candidates(hips, |(y, r)| s[0].violation(*y) + s[1].violation(*r)) {
                     let pitch = match yawed_roll_axis {
-                        // R2 fixes its own axis, so R3 turns (R1·R2·R3)⁻¹·R1·(roll axis) back onto it.
+                        // R2 fixes its own axis, so R3 turns (R1·R2·R3)⁻¹·R1·(roll axis)
+                        // back onto it.
                         Some(roll_axis) => rotation_onto(
                             &s[2].axis,
                             &hip_rot.inverse_transform_vector(&roll_axis),

@@ -81,7 +81,8 @@ pub struct Refined<const N: usize, const M: usize> {
     pub state: ChainState<N>,
 }
 
-fn norm_sq<const M: usize>(r: &[f64; M]) -> f64 {
+/// Squared Euclidean norm of a residual.
+pub(super) fn norm_sq<const M: usize>(r: &[f64; M]) -> f64 {
     r.iter().map(|v| v * v).sum()
 }
 
