@@ -1,7 +1,8 @@
 //! Scenario runs are deterministic: the same robot, parameters and options give bit-identical
 //! traces and outcomes; another seed gives another run. Wolfgang stands up from front and back,
-//! Sigmaban from the front; the outcome reports the legs' IK misses and the bodies that touched;
-//! a robot that falls back in its squat starts again; a robot standing on terrain comes to rest.
+//! Sigmaban from the front; Wolfgang's lower hand pushing off rolls a side fall onto its back;
+//! the outcome reports the legs' IK misses and the bodies that touched; a robot that falls back
+//! in its squat starts again; a robot standing on terrain comes to rest.
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
 
 mod common;
@@ -94,6 +95,35 @@ fn sigmaban_stands_up_from_the_front() {
     let out = attempt("sigmaban", Fall::Front);
     assert!(out.success, "{out:?}");
     assert_eq!(out.motion, Some(upright::motion::Motion::Front));
+}
+
+/// Wolfgang lying on its left side on seed 11's 1 cm terrain. With the lower hand along the body
+/// during the roll (the push pose at that hand's old place), the rolls do not turn the trunk off
+/// its side and the attempt times out; with the hand pressing the ground ahead of the belly, the
+/// roll tips it onto its back and the back motion stands it up at the first try.
+#[test]
+fn the_lower_hand_pushing_off_rolls_a_side_fall_onto_the_back() {
+    let (model, mut motions) = common::load("wolfgang");
+    let mut opts = ScenarioOptions {
+        fall: Fall::Left,
+        ..ScenarioOptions::default()
+    };
+    opts.world.seed = 11;
+    opts.world.terrain_amplitude_m = 0.01;
+    let pushing = run(&model, &motions.params(), &opts, None).unwrap();
+    assert!(pushing.success, "{pushing:?}");
+    assert_eq!(pushing.motion, Some(upright::motion::Motion::Back));
+    assert_eq!(pushing.replans, 0, "{pushing:?}");
+    let arm_m = motions.params().stance.arm_extended_length_m;
+    for (key, value_m) in [
+        ("roll_push_x_m", 0.0),
+        ("roll_push_y_m", 0.25 * arm_m),
+        ("roll_push_z_m", -arm_m),
+    ] {
+        motions.set("side", key, value_m).unwrap();
+    }
+    let along_body = run(&model, &motions.params(), &opts, None).unwrap();
+    assert!(!along_body.success, "{along_body:?}");
 }
 
 /// Darwin stands up from the front on seed 36's 1 cm terrain and then stands still. With rapier's

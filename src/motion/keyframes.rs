@@ -250,16 +250,25 @@ pub fn side(b: &mut PlanBuilder, p: &MotionParams, lying_on_left: bool) -> Resul
         false,
         key().feet(tucked, l_in_r(p)).hands(hands_in),
     )?;
-    // The upper arm reaches back over the body and the legs swing back, meant to move the mass
-    // behind the contact line on the lower side; in simulation Wolfgang and Sigmaban tip onto
-    // the belly instead (the engine then runs the front motion). The lower arm stays along the
-    // body.
+    // The upper arm reaches back over the body and the legs swing back, moving the mass behind
+    // the contact line on the lower side. The lower hand moves to the push pose: pressed into
+    // the ground ahead of the belly, it lifts the front, so the trunk turns onto its back even
+    // where the lower side lies flat and the shifted mass alone does not tip it (with the hand
+    // along the body, Wolfgang stayed on its side through three rolls in 8 of 150 left falls).
     let upper = Pose6::new(-k.roll_arm_reach_m, close, 0.0, 0.0, PI * 0.75, 0.0);
     let along_body = Pose6::new(0.0, close, -l, 0.0, FRAC_PI_2, 0.0);
+    let push = Pose6::new(
+        k.roll_push_x_m,
+        k.roll_push_y_m,
+        k.roll_push_z_m,
+        0.0,
+        FRAC_PI_2,
+        0.0,
+    );
     let (left, right) = if lying_on_left {
-        (along_body, mirror(upper))
+        (push, mirror(upper))
     } else {
-        (upper, mirror(along_body))
+        (upper, mirror(push))
     };
     let swung = Pose6::new(-h.sin() * ll, -d / 2.0, -h.cos() * ll, 0.0, 0.0, 0.0);
     b.phase(

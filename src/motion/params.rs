@@ -161,7 +161,8 @@ param_set! {
 }
 
 param_set! {
-    /// Lying on a side: roll onto the back (upper leg and arm swing over), then the back motion.
+    /// Lying on a side: roll onto the back (upper leg and arm swing over, the lower hand pushes off
+    /// the ground), then the back motion.
     Side = "side" {
         time_tuck_s = "time_tuck_s": Seconds [MIN_PHASE_S, 5.0] "R0: pull the legs in and bring the arms close",
         time_roll_s = "time_roll_s": Seconds [MIN_PHASE_S, 5.0] "R1: swing the upper arm and leg over towards the back",
@@ -169,6 +170,9 @@ param_set! {
         roll_leg_length_m = "roll_leg_length_m": Metres [0.02, 1.0] "base-to-sole distance while tucked",
         roll_hip_angle_rad = "roll_hip_angle_deg": Degrees [-90.0, 90.0] "legs swung sideways towards the back during the roll",
         roll_arm_reach_m = "roll_arm_reach_m": Metres [0.0, 1.0] "how far the upper arm reaches back over the body",
+        roll_push_x_m = "roll_push_x_m": Metres [-1.0, 1.0] "R1: the lower hand, forward of its shoulder (pressing the ground ahead of the belly lifts the front)",
+        roll_push_y_m = "roll_push_y_m": Metres [-1.0, 1.0] "R1: the lower hand, outward of its shoulder (towards the ground)",
+        roll_push_z_m = "roll_push_z_m": Metres [-1.0, 1.0] "R1: the lower hand, above its shoulder",
     }
 }
 
