@@ -16,7 +16,9 @@
 //!
 //! - `id`: any JSON value, echoed (`null` if absent or if the line is not JSON).
 //! - `robot` (required): a directory name under `robots/` or a path to a robot directory.
-//! - `fall` (required; `motion` is accepted as a synonym): `front`, `back`, `left` or `right`.
+//! - `fall` (required; `motion` is accepted as a synonym): `front`, `back`, `left` or `right`,
+//!   or `side`: both side falls, left then right for every seed (the side roll serves both, so
+//!   a search for it should score both; each repetition then names its `fall`).
 //! - `params`: overrides as `"section.key": value` in the units of `motions.toml`, checked
 //!   against the parameter's `[min, max]` ([`MotionConfig::set`]).
 //! - `seeds`: non-negative integers, 1 to [`MAX_SEEDS`] of them (default `[0]`); one repetition
@@ -31,7 +33,7 @@
 //!   squat or rise, 0 to [`MAX_FALL_BACK_REPLANS`] (default [`FALL_BACK_REPLANS`]; 0 gives the
 //!   paper's single attempt, which is what an optimizer should score).
 //!
-//! A result: `{"id", "ok": true, "robot", "fall", "repetitions": [{"seed", "success",
+//! A result: `{"id", "ok": true, "robot", "fall", "repetitions": [{"seed", "fall", "success",
 //! "time_to_stand_s", "objectives": {"s", "t", "p", "h"}, "reason", "motion",
 //! "self_collision_ticks", "self_collision_bodies", "min_abs_fused_pitch_deg", "max_head_height_m",
 //! "max_leg_ik_error_m", "longest_ik_unreachable_s", "replans", "sim_time_s",
@@ -147,6 +149,19 @@ pub fn parse_fall(name: &str) -> Result<Fall, String> {
             all.join(", ")
         )
     })
+}
+
+/// Name of the request fall that stands for both side falls.
+pub const BOTH_SIDES: &str = "side";
+
+/// The falls a request's `fall` names: one fall, or both sides for [`BOTH_SIDES`].
+fn parse_falls(name: &str) -> Result<Vec<Fall>, String> {
+    if name == BOTH_SIDES {
+        return Ok(vec![Fall::Left, Fall::Right]);
+    }
+    parse_fall(name)
+        .map(|fall| vec![fall])
+        .map_err(|e| format!("{e}, or {BOTH_SIDES:?} for both sides"))
 }
 
 /// Checks a terrain amplitude in cm.
@@ -310,7 +325,10 @@ pub fn write_csv<W: Write>(trace: &[TraceRow], w: &mut W) -> io::Result<()> {
 #[derive(Debug, Clone, PartialEq)]
 struct Request {
     robot: String,
-    fall: Fall,
+    /// The request's `fall` as given (a fall's name or [`BOTH_SIDES`]).
+    fall_name: String,
+    /// Every seed runs each of these falls.
+    falls: Vec<Fall>,
     params: Vec<(String, String, f64)>,
     seeds: Vec<u64>,
     terrain_cm: f64,
@@ -369,14 +387,19 @@ fn parse_request(obj: &Map<String, Value>) -> Result<Request, String> {
     let robot = string("robot")?
         .ok_or("missing field \"robot\" (e.g. \"wolfgang\")")?
         .to_owned();
-    let fall = match (string("fall")?, string("motion")?) {
+    let (fall_name, falls) = match (string("fall")?, string("motion")?) {
         (Some(f), Some(m)) if f != m => {
             return Err(format!(
                 "fall {f:?} and motion {m:?} disagree: give one of them"
             ));
         }
-        (Some(f), _) | (None, Some(f)) => parse_fall(f).map_err(|e| format!("fall: {e}"))?,
-        (None, None) => return Err("missing field \"fall\" (front, back, left or right)".into()),
+        (Some(f), _) | (None, Some(f)) => (
+            f.to_owned(),
+            parse_falls(f).map_err(|e| format!("fall: {e}"))?,
+        ),
+        (None, None) => {
+            return Err("missing field \"fall\" (front, back, left, right or side)".into());
+        }
     };
     let params = match obj.get("params") {
         None | Some(Value::Null) => Vec::new(),
@@ -440,7 +463,8 @@ fn parse_request(obj: &Map<String, Value>) -> Result<Request, String> {
     let latency_ticks = bounded("latency_ticks", MAX_LATENCY_TICKS)?;
     Ok(Request {
         robot,
-        fall,
+        fall_name,
+        falls,
         params,
         seeds,
         terrain_cm,
@@ -461,11 +485,15 @@ fn evaluate(req: &Request, cache: &mut RobotCache) -> Result<Map<String, Value>,
     }
     let params = motions.params();
     let start = Instant::now();
-    let mut reps = Vec::with_capacity(req.seeds.len());
+    let runs = req
+        .seeds
+        .iter()
+        .flat_map(|&seed| req.falls.iter().map(move |&fall| (seed, fall)));
+    let mut reps = Vec::with_capacity(req.seeds.len() * req.falls.len());
     let (mut sum, mut successes) = ([0.0; 4], 0usize);
-    for &seed in &req.seeds {
+    for (seed, fall) in runs {
         let opts = scenario_options(
-            req.fall,
+            fall,
             seed,
             Some(req.terrain_cm),
             req.latency_ticks,
@@ -475,9 +503,10 @@ fn evaluate(req: &Request, cache: &mut RobotCache) -> Result<Map<String, Value>,
         );
         let t0 = Instant::now();
         let o = scenario::run(model, &params, &opts, None)
-            .map_err(|e| format!("simulation (seed {seed}): {e}"))?;
+            .map_err(|e| format!("simulation ({} fall, seed {seed}): {e}", fall.name()))?;
         let mut rep = Map::new();
         rep.insert("seed".into(), json!(seed));
+        rep.insert("fall".into(), json!(fall.name()));
         rep.extend(outcome_json(&o));
         rep.insert("wall_time_s".into(), json!(t0.elapsed().as_secs_f64()));
         reps.push(Value::Object(rep));
@@ -487,11 +516,11 @@ fn evaluate(req: &Request, cache: &mut RobotCache) -> Result<Map<String, Value>,
         }
         successes += usize::from(o.success);
     }
-    let n = req.seeds.len() as f64;
+    let n = reps.len() as f64;
     let mut m = Map::new();
     m.insert("ok".into(), json!(true));
     m.insert("robot".into(), json!(req.robot));
-    m.insert("fall".into(), json!(req.fall.name()));
+    m.insert("fall".into(), json!(req.fall_name));
     m.insert("repetitions".into(), Value::Array(reps));
     m.insert(
         "mean".into(),
@@ -574,7 +603,10 @@ mod tests {
         assert_eq!(id["id"], json!({"run": 3}));
         assert!(id["error"].as_str().unwrap().contains("\"nope\""), "{id}");
         let e = error_of(r#"{"robot": "wolfgang", "fall": "sideways"}"#);
-        assert!(e.contains("\"sideways\"") && e.contains("front"), "{e}");
+        assert!(
+            e.contains("\"sideways\"") && e.contains("front") && e.contains("\"side\""),
+            "{e}"
+        );
         let e = error_of(r#"{"robot": "wolfgang", "fall": "front", "seeds": [1, -2]}"#);
         assert!(e.contains("seeds") && e.contains("-2"), "{e}");
         let e = error_of(r#"{"robot": "wolfgang", "fall": "front", "seeds": []}"#);
@@ -631,6 +663,22 @@ mod tests {
             let v: Value = serde_json::from_str(l).unwrap();
             assert_eq!(v["ok"], json!(false));
         }
+    }
+
+    #[test]
+    fn a_side_request_runs_both_sides_and_a_fall_runs_itself() {
+        let parse = |line: &str| {
+            let Value::Object(obj) = serde_json::from_str(line).unwrap() else {
+                unreachable!()
+            };
+            parse_request(&obj).unwrap()
+        };
+        let both = parse(r#"{"robot": "wolfgang", "fall": "side", "seeds": [3]}"#);
+        assert_eq!(both.falls, vec![Fall::Left, Fall::Right]);
+        assert_eq!(both.fall_name, "side");
+        let one = parse(r#"{"robot": "wolfgang", "motion": "right"}"#);
+        assert_eq!(one.falls, vec![Fall::Right]);
+        assert_eq!(one.fall_name, "right");
     }
 
     #[test]
