@@ -33,7 +33,8 @@ def parser() -> argparse.ArgumentParser:
                     "`upright eval` workers. Results go to an Optuna study (journal file, SQLite or "
                     "PostgreSQL); --write puts the best set into the robot's motions.toml.")
     p.add_argument("--robot", required=True, help="robot name (robots/<name>) or a robot directory")
-    p.add_argument("--fall", "--motion", dest="fall", required=True, choices=FALLS, help="which fall to stand up from")
+    p.add_argument("--fall", "--motion", dest="fall", required=True, choices=FALLS,
+                   help="which fall to stand up from (side: both side falls in every trial)")
     p.add_argument("--sampler", default="motpe", choices=SAMPLERS,
                    help="tpe, cmaes, random: minimize the sum of the objectives; motpe, nsga2: the vector (default motpe)")
     p.add_argument("--objectives", default="STH", help="any combination of S, T, P, H (paper eq. 5-8; default STH)")

@@ -15,7 +15,7 @@ from optuna.distributions import FloatDistribution
 from optuna.trial import TrialState
 
 from . import guards, scoring
-from .upright import Param, UsageError, joint_trajectory, robot_arg, servo_speeds
+from .upright import Param, UsageError, falls_per_seed, joint_trajectory, robot_arg, servo_speeds
 from .workers import Job, Pool, WorkerBroken
 
 SAMPLERS = ("tpe", "motpe", "cmaes", "random", "nsga2")
@@ -263,7 +263,7 @@ class Runner:
             self.study.tell(trial, state=TrialState.FAIL)
             return f"failed: {ans.get('error')}"
         if ans.get("rejected"):
-            sc = scoring.rejected(cfg.objectives, cfg.repetitions, "too_fast")
+            sc = scoring.rejected(cfg.objectives, cfg.repetitions * falls_per_seed(cfg.fall), "too_fast")
             trial.set_user_attr("rejected", ans["rejected"])
         else:
             sc = scoring.score(ans, cfg.objectives, cfg.max_self_collision_ticks,

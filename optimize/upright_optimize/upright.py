@@ -18,7 +18,20 @@ import tomlkit
 #: The repository root (this file is optimize/upright_optimize/upright.py).
 REPO_ROOT = Path(__file__).resolve().parents[2]
 
-FALLS = ("front", "back", "left", "right")
+#: Falls to optimize for; "side" scores both side falls in every trial (`upright eval` runs
+#: each seed left and right), since one side roll serves both.
+FALLS = ("front", "back", "left", "right", "side")
+
+
+def motion_of(fall: str) -> str:
+    """The motion whose parameters and joint goals stand for `fall`: a side search reads the
+    left fall's (the right one's are their mirror image)."""
+    return "left" if fall == "side" else fall
+
+
+def falls_per_seed(fall: str) -> int:
+    """How many attempts one seed gives: two for "side" (left and right), else one."""
+    return 2 if fall == "side" else 1
 
 
 class UsageError(Exception):
@@ -79,7 +92,7 @@ def read_params(binary: Path, robot: str, motion: str) -> list[Param]:
     """The parameters of `motion` (e.g. front) of `robot`, from `upright params`."""
     if motion not in FALLS:
         raise UsageError(f"unknown fall {motion!r}: expected one of {', '.join(FALLS)}")
-    cmd = [str(binary), "params", "--robot", robot_arg(robot), "--motion", motion]
+    cmd = [str(binary), "params", "--robot", robot_arg(robot), "--motion", motion_of(motion)]
     try:
         out = subprocess.run(cmd, capture_output=True, text=True, timeout=60)
     except OSError as e:
@@ -155,7 +168,8 @@ def joint_trajectory(binary: Path, robot: str, motion: str, values: dict[str, fl
             if f.name != "motions.toml":
                 (t / f.name).symlink_to(f)
         (t / "motions.toml").write_text(edited_motions((src / "motions.toml").read_text(), values))
-        cmd = [str(binary), "trajectory", "--robot", str(t), "--motion", motion, "--rate-hz", str(rate_hz)]
+        cmd = [str(binary), "trajectory", "--robot", str(t), "--motion", motion_of(motion),
+               "--rate-hz", str(rate_hz)]
         try:
             out = subprocess.run(cmd, capture_output=True, text=True, timeout=60)
         except (OSError, subprocess.TimeoutExpired):
