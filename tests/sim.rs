@@ -97,10 +97,11 @@ fn sigmaban_stands_up_from_the_front() {
     assert_eq!(out.motion, Some(upright::motion::Motion::Front));
 }
 
-/// Wolfgang lying on its left side on seed 11's 1 cm terrain. With the lower hand along the body
-/// during the roll (the push pose at that hand's old place), the rolls do not turn the trunk off
-/// its side and the attempt times out; with the hand pressing the ground ahead of the belly, the
-/// roll tips it onto its back and the back motion stands it up at the first try.
+/// Wolfgang lying on its left side on seed 22's 1 cm terrain. With the lower hand along the body
+/// during the roll (the push pose at that hand's old place), the rolls do not bring the trunk onto
+/// its back, and the attempt ends in the front motion and times out; with the hand pressing the
+/// ground ahead of the belly, the roll tips it onto its back and the back motion stands it up at
+/// the first try.
 #[test]
 fn the_lower_hand_pushing_off_rolls_a_side_fall_onto_the_back() {
     let (model, mut motions) = common::load("wolfgang");
@@ -108,7 +109,7 @@ fn the_lower_hand_pushing_off_rolls_a_side_fall_onto_the_back() {
         fall: Fall::Left,
         ..ScenarioOptions::default()
     };
-    opts.world.seed = 11;
+    opts.world.seed = 22;
     opts.world.terrain_amplitude_m = 0.01;
     let pushing = run(&model, &motions.params(), &opts, None).unwrap();
     assert!(pushing.success, "{pushing:?}");
@@ -124,6 +125,11 @@ fn the_lower_hand_pushing_off_rolls_a_side_fall_onto_the_back() {
     }
     let along_body = run(&model, &motions.params(), &opts, None).unwrap();
     assert!(!along_body.success, "{along_body:?}");
+    assert_eq!(
+        along_body.motion,
+        Some(upright::motion::Motion::Front),
+        "{along_body:?}"
+    );
 }
 
 /// Darwin stands up from the front on seed 36's 1 cm terrain and then stands still. With rapier's
