@@ -43,6 +43,17 @@ fn bad_options_are_refused() {
     assert!(e.contains("control_rate_hz"), "{e}");
 }
 
+/// The default options for a `fall` on seed `seed`'s 1 cm random terrain.
+fn on_terrain(fall: Fall, seed: u64) -> ScenarioOptions {
+    let mut opts = ScenarioOptions {
+        fall,
+        ..ScenarioOptions::default()
+    };
+    opts.world.seed = seed;
+    opts.world.terrain_amplitude_m = 0.01;
+    opts
+}
+
 /// One attempt of `robot` after a `fall`, with the default options.
 fn attempt(robot: &str, fall: Fall) -> upright::sim::scenario::Outcome {
     let (model, motions) = common::load(robot);
@@ -105,12 +116,7 @@ fn sigmaban_stands_up_from_the_front() {
 #[test]
 fn the_lower_hand_pushing_off_rolls_a_side_fall_onto_the_back() {
     let (model, mut motions) = common::load("wolfgang");
-    let mut opts = ScenarioOptions {
-        fall: Fall::Left,
-        ..ScenarioOptions::default()
-    };
-    opts.world.seed = 22;
-    opts.world.terrain_amplitude_m = 0.01;
+    let opts = on_terrain(Fall::Left, 22);
     let pushing = run(&model, &motions.params(), &opts, None).unwrap();
     assert!(pushing.success, "{pushing:?}");
     assert_eq!(pushing.motion, Some(upright::motion::Motion::Back));
@@ -138,12 +144,7 @@ fn the_lower_hand_pushing_off_rolls_a_side_fall_onto_the_back() {
 #[test]
 fn a_robot_standing_on_terrain_comes_to_rest() {
     let (model, motions) = common::load("darwin");
-    let mut opts = ScenarioOptions {
-        fall: Fall::Front,
-        ..ScenarioOptions::default()
-    };
-    opts.world.seed = 36;
-    opts.world.terrain_amplitude_m = 0.01;
+    let opts = on_terrain(Fall::Front, 36);
     let out = run(&model, &motions.params(), &opts, None).unwrap();
     assert!(out.success, "{out:?}");
     assert_eq!(out.replans, 0, "{out:?}");
@@ -156,13 +157,8 @@ fn a_robot_standing_on_terrain_comes_to_rest() {
 #[test]
 fn a_robot_that_falls_back_in_its_squat_starts_again_and_stands_up() {
     let (model, motions) = common::load("darwin");
-    let mut opts = ScenarioOptions {
-        fall: Fall::Back,
-        fall_back_replans: 0,
-        ..ScenarioOptions::default()
-    };
-    opts.world.seed = 135;
-    opts.world.terrain_amplitude_m = 0.01;
+    let mut opts = on_terrain(Fall::Back, 135);
+    opts.fall_back_replans = 0;
     let single = run(&model, &motions.params(), &opts, None).unwrap();
     assert!(!single.success, "{single:?}");
     assert_eq!(single.replans, 0);

@@ -254,7 +254,7 @@ pub fn side(b: &mut PlanBuilder, p: &MotionParams, lying_on_left: bool) -> Resul
     // the contact line on the lower side. The lower hand moves to the push pose: pressed into
     // the ground ahead of the belly, it lifts the front, so the trunk turns onto its back even
     // where the lower side lies flat and the shifted mass alone does not tip it (with the hand
-    // along the body, Wolfgang stayed on its side through three rolls in 8 of 150 left falls).
+    // along the body, Wolfgang failed 8 of 150 left and 19 of 150 right falls; see the README).
     let upper = Pose6::new(-k.roll_arm_reach_m, close, 0.0, 0.0, PI * 0.75, 0.0);
     let along_body = Pose6::new(0.0, close, -l, 0.0, FRAC_PI_2, 0.0);
     let push = Pose6::new(
