@@ -41,6 +41,7 @@ use common::daemon::{UPRIGHTCTL, UPRIGHTD, faults, unique};
 use serde_json::Value;
 use socketcan::{CanSocket, Socket};
 use upright::daemon::clock::Clock;
+use upright::daemon::rt::{RT_MLOCKALL, RT_SCHED_FIFO};
 use upright::io::can::codec::{self, EncodeCounters, MitReply, Special};
 use upright::io::can::{self as can, CanIo, CanRobot, CanSettings, RxFrame};
 use upright::io::{JointGoals, RobotIo};
@@ -828,7 +829,12 @@ fn uprightd_stands_the_virtual_robot_up_over_can() {
     let wall = |clock_s: f64| clock_s * f64::from(slowdown);
     let mut rig = Rig::slowed("can-e2e", slowdown);
     rig.virtual_robot(&["--fall", "back", "--rate-hz", "500"]);
-    rig.daemon("[behaviour]\nauto_stand_up = false\n");
+    // The real-time settings of config/can.toml: a loop on SCHED_FIFO is not preempted by the
+    // virtual robot's physics sharing the guest's two vCPUs (one such stall of 0.93 s once
+    // outlasted the stale-data limit of a 20x slowed clock, 0.4 s wall).
+    rig.daemon(
+        "[behaviour]\nauto_stand_up = false\n[rt]\nfifo_priority = 80\nlock_memory = true\n",
+    );
     rig.wait_for("lying back", wall(30.0), |s| s["lying"] == "back");
     let t0 = Instant::now();
     let timeout = wall(20.0).to_string();
@@ -846,6 +852,11 @@ fn uprightd_stands_the_virtual_robot_up_over_can() {
     assert_eq!(s["state"], "standing", "{s}");
     assert!(faults(&s).is_empty(), "{s}");
     assert_eq!(s["loop"]["rate_hz"], 500.0, "{s}");
+    assert_eq!(
+        s["loop"]["rt_flags"],
+        u64::from(RT_MLOCKALL | RT_SCHED_FIFO),
+        "{s}"
+    );
     println!(
         "stand-up over CAN: time to stand {:.2} s on the daemon clock (slowed {slowdown}x; \
          uprightctl waited {wall_s:.1} s wall), attempt {}, overruns {}, io_errors {}",
