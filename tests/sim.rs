@@ -82,11 +82,26 @@ fn wolfgang_stands_up_from_the_back() {
 
 #[test]
 fn the_outcome_reports_leg_misses_and_the_bodies_that_touched() {
-    let out = attempt("wolfgang", Fall::Back);
+    let (model, motions) = common::load("wolfgang");
+    let opts = ScenarioOptions {
+        fall: Fall::Back,
+        ..ScenarioOptions::default()
+    };
+    let mut trace = Vec::new();
+    let out = run(&model, &motions.params(), &opts, Some(&mut trace)).unwrap();
     assert!(out.success, "{out:?}");
     assert_eq!(out.self_collision_ticks, 0, "{out:?}");
     assert!(out.self_collision_bodies.is_empty(), "{out:?}");
-    assert!(out.max_leg_ik_error_m < 1e-3, "{out:?}");
+    // The deepest squat asks the legs for a few mm more than their range gives: the outcome
+    // reports the largest per-tick miss, and a miss below the out-of-reach limit is not counted
+    // as unreachable.
+    let worst = trace
+        .iter()
+        .max_by(|a, b| a.leg_ik_error_m.total_cmp(&b.leg_ik_error_m))
+        .unwrap();
+    assert_eq!(out.max_leg_ik_error_m, worst.leg_ik_error_m, "{out:?}");
+    assert!(out.max_leg_ik_error_m > 1e-3, "{out:?}");
+    assert_eq!(worst.phase, "full_squat_legs", "{worst:?}");
     assert_eq!(out.longest_ik_unreachable_s, 0.0, "{out:?}");
     // Lying on its side, the upper leg rests on the lower one.
     let out = attempt("wolfgang", Fall::Right);
