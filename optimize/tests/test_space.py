@@ -1,6 +1,9 @@
+import warnings
+
+import optuna
 import pytest
 
-from upright_optimize.study import search_space
+from upright_optimize.study import make_sampler, search_space
 from upright_optimize.upright import UsageError, read_params, servo_speeds
 
 
@@ -95,3 +98,14 @@ def _rest_to_rest(u: float) -> float:
     """The quintic from 0 to 1 with zero velocity and acceleration at both ends, u in [0, 1]."""
     u = min(max(u, 0.0), 1.0)
     return u ** 3 * (10 - 15 * u + 6 * u ** 2)
+
+
+def test_cmaes_starts_at_the_given_values_without_deprecation_warnings():
+    x0 = {"x": 0.3, "y": 0.7}
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", FutureWarning)
+        sampler = make_sampler("cmaes", 1, seed=0, startup=0, x0=x0, sigma0=1e-3)
+        study = optuna.create_study(sampler=sampler)
+        study.optimize(lambda t: t.suggest_float("x", 0, 1) + t.suggest_float("y", 0, 1), n_trials=4)
+    for t in study.trials[1:]:  # the first trial fixes the search space, sampled independently
+        assert abs(t.params["x"] - 0.3) < 0.02 and abs(t.params["y"] - 0.7) < 0.02, t.params

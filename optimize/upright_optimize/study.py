@@ -5,6 +5,7 @@ from __future__ import annotations
 import os
 import sys
 import time
+import warnings
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Callable
@@ -71,8 +72,15 @@ def make_sampler(name: str, n_objectives: int, seed: int | None, startup: int | 
         n = 11 * n_objectives - 1 if startup is None else startup
         return optuna.samplers.TPESampler(multivariate=True, seed=seed, n_startup_trials=n)
     if name == "cmaes":
-        return optuna.samplers.CmaEsSampler(x0=x0, sigma0=sigma0, seed=seed, warn_independent_sampling=False,
-                                            n_startup_trials=1 if startup is None else startup)
+        # Optuna 4.9 deprecated x0 and sigma0 for removal in 6.0 and names no replacement; 5.1
+        # (pinned) still honours both, and they are how a search starts at motions.toml. The
+        # two FutureWarnings would print on every cmaes run, so they are silenced here only.
+        with warnings.catch_warnings():
+            warnings.filterwarnings("ignore", message="`(x0|sigma0)` has been deprecated",
+                                    category=FutureWarning)
+            return optuna.samplers.CmaEsSampler(x0=x0, sigma0=sigma0, seed=seed,
+                                                warn_independent_sampling=False,
+                                                n_startup_trials=1 if startup is None else startup)
     if name == "random":
         return optuna.samplers.RandomSampler(seed=seed)
     if name == "nsga2":
