@@ -1,6 +1,6 @@
 //! Scenario runs are deterministic: the same robot, parameters and options give bit-identical
-//! traces and outcomes; another seed gives another run. Wolfgang stands up from front and back,
-//! Sigmaban from the front; Wolfgang's lower hand pushing off rolls a side fall onto its back;
+//! traces and outcomes; another seed gives another run. Every robot stands up from front and
+//! back on flat ground; Wolfgang's lower hand pushing off rolls a side fall onto its back;
 //! the outcome reports the legs' IK misses and the bodies that touched; a robot that falls back
 //! in its squat starts again; a robot standing on terrain comes to rest.
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
@@ -64,20 +64,19 @@ fn attempt(robot: &str, fall: Fall) -> upright::sim::scenario::Outcome {
     run(&model, &motions.params(), &opts, None).unwrap()
 }
 
+/// Every robot stands up from its front and from its back on flat ground (default seed), with
+/// the motion for the way it lies, in well under the 10 s an attempt may take.
 #[test]
-fn wolfgang_stands_up_from_the_front() {
-    let out = attempt("wolfgang", Fall::Front);
-    assert!(out.success, "{out:?}");
-    assert_eq!(out.motion, Some(upright::motion::Motion::Front));
-    assert!(out.time_to_stand_s < 5.0, "{out:?}");
-}
-
-#[test]
-fn wolfgang_stands_up_from_the_back() {
-    let out = attempt("wolfgang", Fall::Back);
-    assert!(out.success, "{out:?}");
-    assert_eq!(out.motion, Some(upright::motion::Motion::Back));
-    assert!(out.time_to_stand_s < 5.0, "{out:?}");
+fn every_robot_stands_up_from_the_front_and_the_back_on_flat_ground() {
+    use upright::motion::Motion;
+    for robot in ["wolfgang", "darwin", "sigmaban"] {
+        for (fall, motion) in [(Fall::Front, Motion::Front), (Fall::Back, Motion::Back)] {
+            let out = attempt(robot, fall);
+            assert!(out.success, "{robot} {fall:?}: {out:?}");
+            assert_eq!(out.motion, Some(motion), "{robot} {fall:?}: {out:?}");
+            assert!(out.time_to_stand_s < 5.0, "{robot} {fall:?}: {out:?}");
+        }
+    }
 }
 
 #[test]
@@ -114,13 +113,6 @@ fn the_outcome_reports_leg_misses_and_the_bodies_that_touched() {
             "{name} is not a link of the robot"
         );
     }
-}
-
-#[test]
-fn sigmaban_stands_up_from_the_front() {
-    let out = attempt("sigmaban", Fall::Front);
-    assert!(out.success, "{out:?}");
-    assert_eq!(out.motion, Some(upright::motion::Motion::Front));
 }
 
 /// Wolfgang lying on its left side on seed 22's 1 cm terrain. With the lower hand along the body
