@@ -10,8 +10,28 @@ import optuna
 from conftest import journal, start_cli
 from upright_optimize.workers import Job, Pool
 
-SLOW = {"robot": "wolfgang", "fall": "front", "seeds": [1, 2, 3], "terrain_cm": 0.0,
+# Ten full attempts: about 2 s of one core here, long enough to be killed in the middle.
+SLOW = {"robot": "wolfgang", "fall": "front", "seeds": list(range(1, 11)), "terrain_cm": 0.0,
         "early_termination": False}
+
+
+def cpu_ticks(pid: int) -> int:
+    """User + system CPU time of process `pid`, in clock ticks (/proc/PID/stat fields 14, 15)."""
+    fields = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()
+    return int(fields[11]) + int(fields[12])
+
+
+def wait_until_busy(pid: int, deadline: float) -> bool:
+    """True once `pid` has used at least half a core over two 0.1 s windows in a row: the
+    worker is simulating a request (an idle worker blocks on stdin and uses none)."""
+    busy_windows = 0
+    while time.monotonic() < deadline:
+        before = cpu_ticks(pid)
+        time.sleep(0.1)
+        busy_windows = busy_windows + 1 if cpu_ticks(pid) - before >= os.sysconf("SC_CLK_TCK") // 20 else 0
+        if busy_windows == 2:
+            return True
+    return False
 
 
 def test_pool_retries_a_job_whose_worker_was_killed(binary):
@@ -19,10 +39,10 @@ def test_pool_retries_a_job_whose_worker_was_killed(binary):
     try:
         first_pid = pool.workers[0].pid
         pool.submit(Job(key="k", request={"id": 1, **SLOW}))
-        time.sleep(0.5)
+        assert wait_until_busy(first_pid, time.monotonic() + 60), "the worker never started the job"
         os.kill(first_pid, signal.SIGKILL)
         job, ans = pool.results.get(timeout=120)
-        assert ans["ok"] is True and len(ans["repetitions"]) == 3
+        assert ans["ok"] is True and len(ans["repetitions"]) == len(SLOW["seeds"])
         assert job.attempts == 2 and "pid" in job.errors[0]
         assert pool.workers[0].pid != first_pid and pool.restarts == 1
     finally:
@@ -53,14 +73,15 @@ def eval_workers(pid: int) -> list[int]:
 def test_killed_worker_does_not_lose_its_trial(tmp_path):
     j = tmp_path / "j.log"
     p = start_cli(["--robot", "wolfgang", "--fall", "front", "--sampler", "random", "--trials", "3",
-                   "--workers", "1", "--repetitions", "2", "--terrain-cm", "0", "--no-early-termination",
+                   "--workers", "1", "--repetitions", "6", "--terrain-cm", "0", "--no-early-termination",
                    "--speed-guard", "off", "--storage", str(j), "--study", "k"], tmp_path)
     killed = None
     deadline = time.monotonic() + 60
     while killed is None and time.monotonic() < deadline:
         ws = eval_workers(p.pid)
-        if ws:
-            time.sleep(1.0)  # the first trial is running (a trial takes several seconds)
+        # Killed while it simulates a trial, not while it waits for one (an idle worker that
+        # died is restarted before its next request, with nothing to retry).
+        if ws and wait_until_busy(ws[0], deadline):
             os.kill(ws[0], signal.SIGKILL)
             killed = ws[0]
         time.sleep(0.1)
