@@ -7,7 +7,7 @@
 
 mod common;
 
-use upright::sim::scenario::{Fall, ScenarioOptions, run};
+use upright::sim::scenario::{Fall, Outcome, ScenarioOptions, TraceRow, run};
 
 #[test]
 fn same_scenario_twice_gives_identical_traces() {
@@ -55,13 +55,18 @@ fn on_terrain(fall: Fall, seed: u64) -> ScenarioOptions {
 }
 
 /// One attempt of `robot` after a `fall`, with the default options.
-fn attempt(robot: &str, fall: Fall) -> upright::sim::scenario::Outcome {
+fn attempt(robot: &str, fall: Fall) -> Outcome {
+    attempt_traced(robot, fall, None)
+}
+
+/// [`attempt`], writing every tick into `trace`.
+fn attempt_traced(robot: &str, fall: Fall, trace: Option<&mut Vec<TraceRow>>) -> Outcome {
     let (model, motions) = common::load(robot);
     let opts = ScenarioOptions {
         fall,
         ..ScenarioOptions::default()
     };
-    run(&model, &motions.params(), &opts, None).unwrap()
+    run(&model, &motions.params(), &opts, trace).unwrap()
 }
 
 /// Every robot stands up from its front and from its back on flat ground (default seed), with
@@ -81,13 +86,8 @@ fn every_robot_stands_up_from_the_front_and_the_back_on_flat_ground() {
 
 #[test]
 fn the_outcome_reports_leg_misses_and_the_bodies_that_touched() {
-    let (model, motions) = common::load("wolfgang");
-    let opts = ScenarioOptions {
-        fall: Fall::Back,
-        ..ScenarioOptions::default()
-    };
     let mut trace = Vec::new();
-    let out = run(&model, &motions.params(), &opts, Some(&mut trace)).unwrap();
+    let out = attempt_traced("wolfgang", Fall::Back, Some(&mut trace));
     assert!(out.success, "{out:?}");
     assert_eq!(out.self_collision_ticks, 0, "{out:?}");
     assert!(out.self_collision_bodies.is_empty(), "{out:?}");
