@@ -220,8 +220,10 @@ pub struct Engine {
     pending: Option<Command>,
     last_t_ns: Option<u64>,
     last_trunk: Option<FusedAngles>,
-    /// Goals of the tick before the last (for extrapolating the IK's starting point).
-    previous_goals: JointArray<f64>,
+    /// The IK's solution of the last tick before the speed limit, rad: the next tick's IK
+    /// starts from it (starting from the speed-limited goals fed the limit back into the IK,
+    /// and the goals of a joint held back by it reversed from tick to tick).
+    ik_seed_rad: JointArray<f64>,
     /// Wall time per plan time (≥ 1: a retry runs its motion slower).
     time_scale: f64,
     /// The time scale of the running plan (fixed when it started).
@@ -281,7 +283,7 @@ impl Engine {
             pending: None,
             last_t_ns: None,
             last_trunk: None,
-            previous_goals: model.clamp(&zero),
+            ik_seed_rad: model.clamp(&zero),
             time_scale: 1.0,
             plan_time_scale: 1.0,
             side_rolls_left: EXTRA_SIDE_ROLLS,
@@ -437,7 +439,7 @@ impl Engine {
         self.out.lying = lying_direction(&trunk);
         if first {
             self.out.goals_rad = self.clamp(&input.joints_rad);
-            self.previous_goals = self.out.goals_rad;
+            self.ik_seed_rad = self.out.goals_rad;
         }
         if let Some(cmd) = self.pending.take() {
             self.apply(cmd, input);
@@ -486,7 +488,7 @@ impl Engine {
             Ok(plan) => {
                 self.plan = Some(plan);
                 self.out.goals_rad = self.clamp(&input.joints_rad);
-                self.previous_goals = self.out.goals_rad;
+                self.ik_seed_rad = self.out.goals_rad;
                 self.plan_start_ns = input.t_ns;
                 self.plan_time_scale = self.time_scale;
                 let state = if motion == Motion::Descend {
@@ -546,14 +548,11 @@ impl Engine {
         } else {
             targets.r_sole
         };
-        // Equivalent IK solutions are resolved towards the previous goals, so that the goals
-        // stay continuous (a motion starts from the measured pose with the measured branch).
-        // The IK starts from the goals extrapolated by one tick: usually one Newton step away.
-        let mut predicted = self.out.goals_rad;
-        for r in Role::ALL {
-            predicted[r] = 2.0 * self.out.goals_rad[r] - self.previous_goals[r];
-        }
-        let (mut goals, ik) = self.solve_targets(&r_sole, &targets, &self.clamp(&predicted));
+        // Equivalent IK solutions are resolved towards the IK's last solution, so that the
+        // goals stay continuous (a motion starts from the measured pose with the measured
+        // branch); the targets moved by one tick since, usually one Newton step away.
+        let (mut goals, ik) = self.solve_targets(&r_sole, &targets, &self.ik_seed_rad);
+        self.ik_seed_rad = goals;
         // Every goal follows its target at most at its servo's no-load speed: where the IK
         // crosses a singularity it turns the joint, it does not make it jump.
         self.out.speed_lag_rad = 0.0;
@@ -569,7 +568,6 @@ impl Engine {
                 self.out.speed_lag_joint = Some(r);
             }
         }
-        self.previous_goals = self.out.goals_rad;
         self.out.goals_rad = goals;
         self.out.ik = ik;
         if t >= duration && self.out.state != State::Standing {

@@ -294,11 +294,73 @@ fn the_hands_of_the_symmetric_motions_move_as_mirror_images_at_any_control_rate(
     }
 }
 
+/// The speed limit holds a goal back; it must not steer the IK. Each tick's IK starts from the
+/// last tick's IK solution, so with servos too fast to limit anything the goals are the IK's
+/// solutions, and with the real servos they must be exactly those solutions followed at the
+/// servos' no-load speed. (When the IK started from the limited goals, a held-back arm goal
+/// reversed by a full speed step from tick to tick: Sigmaban's front shoulders 121-166 times.)
+#[test]
+fn the_speed_limit_holds_goals_back_without_steering_the_ik() {
+    let mut held_back_anywhere = 0;
+    for robot in common::ROBOTS {
+        let (model, motions) = common::load(robot);
+        let mut unlimited = model.clone();
+        for servo in unlimited.servos.0.iter_mut() {
+            servo.no_load_speed_rad_s = 1e9;
+        }
+        for motion in [Motion::Front, Motion::Back] {
+            let (mut limited_engine, trunk, joints) =
+                started_engine(&model, &motions, motion, command_for(motion));
+            let (mut free_engine, _, _) =
+                started_engine(&unlimited, &motions, motion, command_for(motion));
+            let (mut held_back_ticks, mut t) = (0, TICK_NS);
+            let mut previous = model.clamp(&joints);
+            loop {
+                let input = common::input(&model, t, joints, trunk);
+                let limited = *limited_engine.tick(&input);
+                let free = *free_engine.tick(&input);
+                if limited.state != State::StandingUp {
+                    break;
+                }
+                for r in Role::ALL {
+                    let step = model.servos[r].no_load_speed_rad_s * TICK_NS as f64 * 1e-9;
+                    let expected = free.goals_rad[r].clamp(previous[r] - step, previous[r] + step);
+                    assert!(
+                        (limited.goals_rad[r] - expected).abs() < 1e-12,
+                        "{robot} {motion:?} {r:?} at {:.3} s ({}): goal {:.6} rad ({:.1e} off), the \
+                         IK's {:.6} followed at the servo's speed from {:.6} is {expected:.6}",
+                        t as f64 * 1e-9,
+                        limited.phase_name,
+                        limited.goals_rad[r],
+                        limited.goals_rad[r] - expected,
+                        free.goals_rad[r],
+                        previous[r]
+                    );
+                    if expected != free.goals_rad[r] {
+                        held_back_ticks += 1;
+                    }
+                }
+                previous = limited.goals_rad;
+                t += TICK_NS;
+                assert!(t < 30_000_000_000, "{robot} {motion:?} never ends");
+            }
+            println!(
+                "{robot:9} {:6}: {held_back_ticks} joint-ticks held back",
+                motion.name()
+            );
+            held_back_anywhere += held_back_ticks;
+        }
+    }
+    // The comparison means something only where the limit holds goals back (each of these
+    // motions has some: 450-3316 joint-ticks).
+    assert!(held_back_anywhere > 0, "no goal was ever held back");
+}
+
 /// Darwin-OP's kinematics are exact mirror images and the engine narrows its joint ranges to
 /// mirror images (`RobotModel::motion_limits`), so every joint goal of its front and back
 /// motions must mirror its partner's. With the published ranges, which do not mirror, the back
 /// motion's elbows ended 1.34 rad from mirror images. The bound allows rounding, not another
-/// branch: each tick's IK starts from the previous goals, so the two chains' rounding differences
+/// branch: each tick's IK starts from the last tick's solution, so the two chains' rounding differences
 /// add up over a motion (up to 3.7e-9 rad in the back motion's rise, where the targets are 0.7 mm
 /// out of reach in this test's lying-trunk input).
 #[test]

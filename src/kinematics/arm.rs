@@ -121,8 +121,8 @@ impl ArmIk {
         }
     }
 
-    /// The goals of a running motion: `target` followed from `reference` (the previous goals or
-    /// their extrapolation) by an orientation step and Newton steps on the position, without a
+    /// The goals of a running motion: `target` followed from `reference` (the last tick's
+    /// solution) by an orientation step and Newton steps on the position, without a
     /// search over the closed-form branches. Near a singularity (e.g. the hole around the
     /// shoulder pitch axis that a bent arm cannot reach) a Newton step can still land far from
     /// `reference`; the engine limits how fast its goals move.
