@@ -158,13 +158,13 @@ fn a_robot_standing_on_terrain_comes_to_rest() {
     assert!(out.time_to_stand_s < 6.0, "{out:?}");
 }
 
-/// Darwin on seed 135's 1 cm terrain falls back in its squat (the push does not carry the trunk
-/// over the feet). As a single attempt that is a failure; with the default re-plan the engine
+/// Darwin on seed 166's 1 cm terrain falls back in its squat (the push does not carry the trunk
+/// over the feet; seed 135 did until the IK stopped starting from the speed-limited goals). As a single attempt that is a failure; with the default re-plan the engine
 /// starts the back motion again from where the robot lies, and it stands up within the 10 s.
 #[test]
 fn a_robot_that_falls_back_in_its_squat_starts_again_and_stands_up() {
     let (model, motions) = common::load("darwin");
-    let mut opts = on_terrain(Fall::Back, 135);
+    let mut opts = on_terrain(Fall::Back, 166);
     opts.fall_back_replans = 0;
     let single = run(&model, &motions.params(), &opts, None).unwrap();
     assert!(!single.success, "{single:?}");
