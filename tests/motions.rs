@@ -356,6 +356,63 @@ fn the_speed_limit_holds_goals_back_without_steering_the_ik() {
     assert!(held_back_anywhere > 0, "no goal was ever held back");
 }
 
+/// Where a hand target is out of reach, the arm IK must settle on one compromise, not alternate
+/// between two: Darwin's front motion reaches for a point 60 mm beyond the hand near the
+/// shoulder pitch axis, and its IK sent that joint between 0.3 and 0.6 rad on alternate ticks
+/// for 0.2 s, a 250 Hz vibration a servo would try to follow. With servos too fast to hold
+/// anything back the goals are the IK's solutions. A flip is a step of more than 10 mrad one way
+/// and straight back on the next tick (a smooth motion reverses through zero speed; 10 mrad per
+/// 2 ms tick is 5 rad/s); a joint may flip on at most [`MAX_FLIP_RUN`] ticks in a row.
+#[test]
+fn arm_goals_do_not_alternate_where_the_hand_target_is_out_of_reach() {
+    const FLIP_RAD: f64 = 0.01;
+    const MAX_FLIP_RUN: usize = 4;
+    let mut sustained = Vec::new();
+    for robot in common::ROBOTS {
+        let (mut model, motions) = common::load(robot);
+        for servo in model.servos.0.iter_mut() {
+            servo.no_load_speed_rad_s = 1e9;
+        }
+        for motion in [Motion::Front, Motion::Back] {
+            let (mut engine, trunk, joints) =
+                started_engine(&model, &motions, motion, command_for(motion));
+            let (mut t, mut last) = (TICK_NS, [model.clamp(&joints); 2]);
+            let mut run = JointArray::splat(0_usize);
+            let mut longest = 0;
+            while engine.tick(&common::input(&model, t, joints, trunk)).state == State::StandingUp {
+                let now = engine.output().goals_rad;
+                for &r in [Limb::LeftArm, Limb::RightArm]
+                    .iter()
+                    .flat_map(|l| l.roles())
+                {
+                    let (before, step) = (last[1][r] - last[0][r], now[r] - last[1][r]);
+                    let flip =
+                        before.abs() > FLIP_RAD && step.abs() > FLIP_RAD && before * step < 0.0;
+                    run[r] = if flip { run[r] + 1 } else { 0 };
+                    if run[r] > MAX_FLIP_RUN {
+                        sustained.push(format!(
+                            "{robot} {motion:?} {r:?} at {:.3} s",
+                            t as f64 * 1e-9
+                        ));
+                    }
+                    longest = longest.max(run[r]);
+                }
+                last = [last[1], now];
+                t += TICK_NS;
+                assert!(t < 30_000_000_000, "{robot} {motion:?} never ends");
+            }
+            println!(
+                "{robot:9} {:6}: longest run of flips {longest}",
+                motion.name()
+            );
+        }
+    }
+    assert!(
+        sustained.is_empty(),
+        "arm goals alternating for long: {sustained:?}"
+    );
+}
+
 /// Darwin-OP's kinematics are exact mirror images and the engine narrows its joint ranges to
 /// mirror images (`RobotModel::motion_limits`), so every joint goal of its front and back
 /// motions must mirror its partner's. With the published ranges, which do not mirror, the back

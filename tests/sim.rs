@@ -115,7 +115,7 @@ fn the_outcome_reports_leg_misses_and_the_bodies_that_touched() {
     }
 }
 
-/// Wolfgang lying on its left side on seed 22's 1 cm terrain. With the lower hand along the body
+/// Wolfgang lying on its left side on seed 33's 1 cm terrain. With the lower hand along the body
 /// during the roll (the push pose at that hand's old place), the rolls do not bring the trunk onto
 /// its back, and the attempt ends in the front motion and times out; with the hand pressing the
 /// ground ahead of the belly, the roll tips it onto its back and the back motion stands it up at
@@ -123,7 +123,7 @@ fn the_outcome_reports_leg_misses_and_the_bodies_that_touched() {
 #[test]
 fn the_lower_hand_pushing_off_rolls_a_side_fall_onto_the_back() {
     let (model, mut motions) = common::load("wolfgang");
-    let opts = on_terrain(Fall::Left, 22);
+    let opts = on_terrain(Fall::Left, 33);
     let pushing = run(&model, &motions.params(), &opts, None).unwrap();
     assert!(pushing.success, "{pushing:?}");
     assert_eq!(pushing.motion, Some(upright::motion::Motion::Back));
@@ -158,13 +158,14 @@ fn a_robot_standing_on_terrain_comes_to_rest() {
     assert!(out.time_to_stand_s < 6.0, "{out:?}");
 }
 
-/// Darwin on seed 166's 1 cm terrain falls back in its squat (the push does not carry the trunk
-/// over the feet; seed 135 did until the IK stopped starting from the speed-limited goals). As a single attempt that is a failure; with the default re-plan the engine
-/// starts the back motion again from where the robot lies, and it stands up within the 10 s.
+/// Darwin on seed 6's 1 cm terrain falls back in its squat (the push does not carry the trunk
+/// over the feet; which seeds do moves with every change to the motion or the IK). As a single
+/// attempt that is a failure; with the default re-plan the engine starts the back motion again
+/// from where the robot lies, and it stands up within the 10 s.
 #[test]
 fn a_robot_that_falls_back_in_its_squat_starts_again_and_stands_up() {
     let (model, motions) = common::load("darwin");
-    let mut opts = on_terrain(Fall::Back, 166);
+    let mut opts = on_terrain(Fall::Back, 6);
     opts.fall_back_replans = 0;
     let single = run(&model, &motions.params(), &opts, None).unwrap();
     assert!(!single.success, "{single:?}");

@@ -9,7 +9,8 @@
 //! leaves a joint free (the hand on the shoulder pitch axis), an orientation step sets it: that
 //! is how bitbots_dynup's "rotate hands" phase turns a stretched arm about itself. A running
 //! motion ([`ArmIk::solve_near`]) is followed from the previous goals only, never by switching
-//! branches. Units: m, rad.
+//! branches; out of reach it settles on one compromise of position, orientation and travel
+//! instead of alternating between two. Units: m, rad.
 //!
 //! RT contract: allocation-free, bounded work, never panics, results within joint limits.
 
@@ -125,13 +126,31 @@ impl ArmIk {
     /// solution) by an orientation step and Newton steps on the position, without a
     /// search over the closed-form branches. Near a singularity (e.g. the hole around the
     /// shoulder pitch axis that a bent arm cannot reach) a Newton step can still land far from
-    /// `reference`; the engine limits how fast its goals move.
+    /// `reference`; the engine limits how fast its goals move. Where the target is out of reach,
+    /// the move competes with the position refinement alone and with `reference` itself on
+    /// [`tracking_cost`].
     pub fn solve_near(&self, target: &Isometry3<f64>, reference: &[f64; 3]) -> IkSolution<3> {
         if !target.translation.vector.iter().all(|v| v.is_finite()) {
             return IkSolution::unreachable(self.chain.clamp(reference));
         }
         let (q, state) = self.orientation_step(reference, target);
-        self.position_step_from(q, state, target, TRACKING_STEPS)
+        let moved = self.position_step_from(q, state, target, TRACKING_STEPS);
+        if moved.reachable {
+            return moved;
+        }
+        // Out of reach, a joint the position leaves nearly free is set by tiny differences in
+        // the miss: the position refinement swung Darwin's shoulder pitch by 0.3 rad for a
+        // tenth of a millimetre, and the orientation step swung it back on the next tick, a
+        // 250 Hz vibration. The candidate of least cost is taken, so the goals settle.
+        let last = self.chain.clamp(reference);
+        let mut stay = IkSolution::evaluate(last, &self.chain.forward(&last), target);
+        stay.reachable = stay.position_error_m <= REACH_TOLERANCE;
+        let refined = self.position_step(last, target, TRACKING_STEPS);
+        let cost = |sol: &IkSolution<3>| tracking_cost(sol, &last);
+        [refined, stay].into_iter().fold(
+            moved,
+            |best, c| if cost(&c) < cost(&best) { c } else { best },
+        )
     }
 
     /// One Gauss-Newton step from `q` on the hand position and the orientation weighted by
@@ -288,6 +307,21 @@ impl ArmIk {
         }
         out
     }
+}
+
+/// What an out-of-reach tracking solve minimises, squared: the position miss, m, and the
+/// orientation miss and the joints' travel from `last`, rad, both weighted by
+/// [`ORIENTATION_WEIGHT_M`] (a radian of travel counts as much as a radian of orientation; the
+/// travel term breaks near-ties towards staying, so candidates do not take turns).
+fn tracking_cost(sol: &IkSolution<3>, last: &[f64; 3]) -> f64 {
+    let travel_sq: f64 = sol
+        .q_rad
+        .iter()
+        .zip(last)
+        .map(|(a, b)| (a - b).powi(2))
+        .sum();
+    sol.position_error_m.powi(2)
+        + ORIENTATION_WEIGHT_M.powi(2) * (sol.orientation_error_rad.powi(2) + travel_sq)
 }
 
 fn dist(a: &[f64; 3], b: &[f64; 3]) -> f64 {
