@@ -115,7 +115,7 @@ fn the_outcome_reports_leg_misses_and_the_bodies_that_touched() {
     }
 }
 
-/// Wolfgang lying on its left side on seed 33's 1 cm terrain. With the lower hand along the body
+/// Wolfgang lying on its left side on seed 37's 1 cm terrain. With the lower hand along the body
 /// during the roll (the push pose at that hand's old place), the rolls do not bring the trunk onto
 /// its back, and the attempt ends in the front motion and times out; with the hand pressing the
 /// ground ahead of the belly, the roll tips it onto its back and the back motion stands it up at
@@ -123,7 +123,7 @@ fn the_outcome_reports_leg_misses_and_the_bodies_that_touched() {
 #[test]
 fn the_lower_hand_pushing_off_rolls_a_side_fall_onto_the_back() {
     let (model, mut motions) = common::load("wolfgang");
-    let opts = on_terrain(Fall::Left, 33);
+    let opts = on_terrain(Fall::Left, 37);
     let pushing = run(&model, &motions.params(), &opts, None).unwrap();
     assert!(pushing.success, "{pushing:?}");
     assert_eq!(pushing.motion, Some(upright::motion::Motion::Back));

@@ -32,6 +32,12 @@ const SEED_PASSES: usize = 3;
 /// shoulder pitch axis (arm stretched sideways) that joint leaves the position unchanged, and
 /// the orientation alone decides it (bitbots_dynup's "rotate hands" phase turns the arm there).
 const ORIENTATION_WEIGHT_M: f64 = 0.01;
+/// Largest joint step, rad, that a tracking solve out of reach takes without checking it against
+/// the alternatives ([`ArmIk::solve_near`]): 2.5 rad/s at 500 Hz, half a servo's no-load speed.
+/// Checking every out-of-reach tick added 14 % of instructions to the benchmark's engine tick;
+/// checking only steps above this adds none there and 7 % over a whole front motion, and
+/// settles the goals nearly as well.
+const SMOOTH_STEP_RAD: f64 = 0.005;
 /// Orientation steps (each followed by a position refinement) in a stand-alone solve.
 const ORIENTATION_PASSES: usize = 4;
 
@@ -126,23 +132,29 @@ impl ArmIk {
     /// solution) by an orientation step and Newton steps on the position, without a
     /// search over the closed-form branches. Near a singularity (e.g. the hole around the
     /// shoulder pitch axis that a bent arm cannot reach) a Newton step can still land far from
-    /// `reference`; the engine limits how fast its goals move. Where the target is out of reach,
-    /// the move competes with the position refinement alone and with `reference` itself on
-    /// [`tracking_cost`].
+    /// `reference`; the engine limits how fast its goals move. Where the target is out of reach
+    /// and a joint steps more than [`SMOOTH_STEP_RAD`], the move competes with the position
+    /// refinement alone and with `reference` itself on [`tracking_cost`].
     pub fn solve_near(&self, target: &Isometry3<f64>, reference: &[f64; 3]) -> IkSolution<3> {
         if !target.translation.vector.iter().all(|v| v.is_finite()) {
             return IkSolution::unreachable(self.chain.clamp(reference));
         }
         let (q, state) = self.orientation_step(reference, target);
         let moved = self.position_step_from(q, state, target, TRACKING_STEPS);
-        if moved.reachable {
+        let last = self.chain.clamp(reference);
+        let step_rad = moved
+            .q_rad
+            .iter()
+            .zip(&last)
+            .map(|(a, b)| (a - b).abs())
+            .fold(0.0, f64::max);
+        if moved.reachable || step_rad <= SMOOTH_STEP_RAD {
             return moved;
         }
         // Out of reach, a joint the position leaves nearly free is set by tiny differences in
         // the miss: the position refinement swung Darwin's shoulder pitch by 0.3 rad for a
         // tenth of a millimetre, and the orientation step swung it back on the next tick, a
-        // 250 Hz vibration. The candidate of least cost is taken, so the goals settle.
-        let last = self.chain.clamp(reference);
+        // 250 Hz vibration. Of the candidates the least costly is taken, so the goals settle.
         let mut stay = IkSolution::evaluate(last, &self.chain.forward(&last), target);
         stay.reachable = stay.position_error_m <= REACH_TOLERANCE;
         let refined = self.position_step(last, target, TRACKING_STEPS);
