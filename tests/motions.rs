@@ -359,10 +359,10 @@ fn the_speed_limit_holds_goals_back_without_steering_the_ik() {
 /// Where a hand target is out of reach, the arm IK must settle on one compromise, not alternate
 /// between two: Darwin's front motion reaches for a point 60 mm beyond the hand near the
 /// shoulder pitch axis, and its IK sent that joint between 0.3 and 0.6 rad on alternate ticks
-/// for 0.2 s, a 250 Hz vibration a servo would try to follow. With servos too fast to hold
+/// for 0.1 s, a 250 Hz vibration a servo would try to follow. With servos too fast to hold
 /// anything back the goals are the IK's solutions. A flip is a step of more than 10 mrad one way
 /// and straight back on the next tick (a smooth motion reverses through zero speed; 10 mrad per
-/// 2 ms tick is 5 rad/s); a joint may flip on at most [`MAX_FLIP_RUN`] ticks in a row.
+/// 2 ms tick is 5 rad/s); a joint may flip on at most `MAX_FLIP_RUN` ticks in a row.
 #[test]
 fn arm_goals_do_not_alternate_where_the_hand_target_is_out_of_reach() {
     const FLIP_RAD: f64 = 0.01;

@@ -155,9 +155,10 @@ impl ArmIk {
         // the miss: the position refinement swung Darwin's shoulder pitch by 0.3 rad for a
         // tenth of a millimetre, and the orientation step swung it back on the next tick, a
         // 250 Hz vibration. Of the candidates the least costly is taken, so the goals settle.
-        let mut stay = IkSolution::evaluate(last, &self.chain.forward(&last), target);
+        let last_state = self.chain.state(&last);
+        let mut stay = IkSolution::evaluate(last, &last_state.tip, target);
         stay.reachable = stay.position_error_m <= REACH_TOLERANCE;
-        let refined = self.position_step(last, target, TRACKING_STEPS);
+        let refined = self.position_step_from(last, last_state, target, TRACKING_STEPS);
         let cost = |sol: &IkSolution<3>| tracking_cost(sol, &last);
         [refined, stay].into_iter().fold(
             moved,
