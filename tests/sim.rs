@@ -93,14 +93,18 @@ fn the_outcome_reports_leg_misses_and_the_bodies_that_touched() {
     assert!(out.self_collision_bodies.is_empty(), "{out:?}");
     // The deepest squat asks the legs for a few mm more than their range gives: the outcome
     // reports the largest per-tick miss, and a miss below the out-of-reach limit is not counted
-    // as unreachable.
+    // as unreachable. The legs move into the squat over full_squat_hands and full_squat_legs
+    // (no leg keyframe between them), so the miss lies in one of the two.
     let worst = trace
         .iter()
         .max_by(|a, b| a.leg_ik_error_m.total_cmp(&b.leg_ik_error_m))
         .unwrap();
     assert_eq!(out.max_leg_ik_error_m, worst.leg_ik_error_m, "{out:?}");
     assert!(out.max_leg_ik_error_m > 1e-3, "{out:?}");
-    assert_eq!(worst.phase, "full_squat_legs", "{worst:?}");
+    assert!(
+        matches!(worst.phase, "full_squat_hands" | "full_squat_legs"),
+        "{worst:?}"
+    );
     assert_eq!(out.longest_ik_unreachable_s, 0.0, "{out:?}");
     // Lying on its side, the upper leg rests on the lower one.
     let out = attempt("wolfgang", Fall::Right);
