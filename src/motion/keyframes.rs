@@ -71,20 +71,8 @@ pub fn front(b: &mut PlanBuilder, p: &MotionParams) -> Result<(), SplineError> {
     // arrives with from a hanging pose, a tie the two arms broke differently; rolled by π/4 it
     // lies 3π/4 from both that twist and the rotated pose, so each arm turns the short way,
     // through the middle of its range and not against the ±π limit.
-    b.phase(
-        "hands_side",
-        f.time_hands_side_s,
-        false,
-        key()
-            .hands(Pose6::new(0.0, l, 0.0, FRAC_PI_4, 0.0, FRAC_PI_2))
-            .on_arc(f.hands_arc),
-    )?;
-    b.phase(
-        "hands_rotate",
-        f.time_hands_rotate_s,
-        false,
-        key().hands(Pose6::new(0.0, l, 0.0, -FRAC_PI_2, 0.0, FRAC_PI_2)),
-    )?;
+    let side = Pose6::new(0.0, l, 0.0, FRAC_PI_4, 0.0, FRAC_PI_2);
+    let rotated = Pose6::new(0.0, l, 0.0, -FRAC_PI_2, 0.0, FRAC_PI_2);
     let hands_front = Pose6::new(
         0.005 * hp.sin(),
         af,
@@ -93,6 +81,34 @@ pub fn front(b: &mut PlanBuilder, p: &MotionParams) -> Result<(), SplineError> {
         -FRAC_PI_2 + hp,
         0.0,
     );
+    // With `hands_through` > 0 the hands pass through the side and rotated poses at that
+    // fraction of the mean rate between the keyframes either side (a Catmull–Rom tangent), so
+    // the arm does not stop twice on its way to the front.
+    let through = |before: Pose6, after: Pose6, span_s: f64| {
+        let (a, b) = (before.to_array(), after.to_array());
+        core::array::from_fn(|i| f.hands_through * (b[i] - a[i]) / span_s)
+    };
+    let start = b.left_hand_pose();
+    b.phase(
+        "hands_side",
+        f.time_hands_side_s,
+        false,
+        key().hands(side).on_arc(f.hands_arc).passing_at(through(
+            start,
+            rotated,
+            f.time_hands_side_s + f.time_hands_rotate_s,
+        )),
+    )?;
+    b.phase(
+        "hands_rotate",
+        f.time_hands_rotate_s,
+        false,
+        key().hands(rotated).passing_at(through(
+            side,
+            hands_front,
+            f.time_hands_rotate_s + f.time_hands_front_s,
+        )),
+    )?;
     b.phase(
         "hands_front",
         f.time_hands_front_s,

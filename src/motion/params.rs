@@ -130,6 +130,7 @@ param_set! {
         arm_side_offset_front_m = "arm_side_offset_front_m": Metres [0.0, 0.5] "lateral hand offset from the shoulder when pushing up",
         hands_pitch_rad = "hands_pitch_deg": Degrees [-90.0, 90.0] "hand angle when placed in front",
         hands_arc = "hands_arc": One [0.0, 1.0] "P0, P2: hand paths bent from the straight line (0) onto the arc about the shoulder (1)",
+        hands_through = "hands_through": One [0.0, 1.0] "P0, P1: the hands stop at the side and rotated poses (0) or pass through them (1: at the speed between their neighbours)",
         leg_min_length_front_m = "leg_min_length_front_m": Metres [0.02, 1.0] "shortest base-to-sole distance while the legs are pulled in",
         trunk_x_front_m = "trunk_x_front_m": Metres [-0.3, 0.3] "forward offset of the trunk over the feet in the squat",
         max_leg_angle_rad = "max_leg_angle_deg": Degrees [0.0, 120.0] "leg angle when the feet are put under the body",

@@ -146,6 +146,9 @@ pub struct Keyframe {
     /// How far the hands' paths bend from the straight line towards the arc about the shoulder
     /// (0: straight, 1: on the sphere through the two ends; see [`PlanBuilder::phase`]).
     pub hands_arc: f64,
+    /// The left hand's velocity at the keyframe, per axis of its pose (m/s, rad/s); the right
+    /// hand's is its mirror image. `None`: both hands are at rest there.
+    pub hands_velocity: Option<[f64; 6]>,
 }
 
 impl Keyframe {
@@ -166,6 +169,13 @@ impl Keyframe {
     /// The hands' paths bent towards the arc about the shoulder by `arc` (0–1).
     pub fn on_arc(mut self, arc: f64) -> Self {
         self.hands_arc = arc;
+        self
+    }
+
+    /// The hands pass through this keyframe at `left_per_s` (the left hand's pose rate, m/s
+    /// and rad/s per axis; the right hand's is mirrored) instead of stopping there.
+    pub fn passing_at(mut self, left_per_s: [f64; 6]) -> Self {
+        self.hands_velocity = Some(left_per_s);
         self
     }
 
@@ -216,8 +226,14 @@ impl PlanBuilder {
         self.t_s
     }
 
-    /// Appends a phase of `duration_s` ending in keyframe `k`. Every knot is at rest; a hand
-    /// moving with `k.hands_arc` > 0 gets a moving knot halfway (see [`arc_midpoint`]).
+    /// The left hand's pose at the end of the last phase (relative to its shoulder).
+    pub fn left_hand_pose(&self) -> Pose6 {
+        Pose6::from_array(self.plan.l_hand.last_pose())
+    }
+
+    /// Appends a phase of `duration_s` ending in keyframe `k`. Every knot is at rest but the
+    /// hands' with `k.hands_velocity`; a hand moving with `k.hands_arc` > 0 gets a moving knot
+    /// halfway (see [`arc_midpoint`]).
     pub fn phase(
         &mut self,
         name: &'static str,
@@ -231,14 +247,20 @@ impl PlanBuilder {
             .phases
             .get_mut(self.plan.phase_count)
             .ok_or(SplineError::TooManyKnots)?;
-        // (spline, its keyframe, how far its path bends onto the arc about the shoulder)
+        // (spline, its keyframe, arc, its velocity at the keyframe)
+        let l_velocity = k.hands_velocity.map(Pose6::from_array);
         let moves = [
-            (&mut self.plan.r_sole, k.r_sole, 0.0),
-            (&mut self.plan.l_sole_in_r, k.l_sole_in_r, 0.0),
-            (&mut self.plan.l_hand, k.l_hand, k.hands_arc),
-            (&mut self.plan.r_hand, k.r_hand, k.hands_arc),
+            (&mut self.plan.r_sole, k.r_sole, 0.0, None),
+            (&mut self.plan.l_sole_in_r, k.l_sole_in_r, 0.0, None),
+            (&mut self.plan.l_hand, k.l_hand, k.hands_arc, l_velocity),
+            (
+                &mut self.plan.r_hand,
+                k.r_hand,
+                k.hands_arc,
+                l_velocity.map(mirror),
+            ),
         ];
-        for (spline, pose, arc) in moves {
+        for (spline, pose, arc, velocity) in moves {
             let Some(p) = pose else {
                 continue;
             };
@@ -247,7 +269,10 @@ impl PlanBuilder {
                     arc_midpoint(&spline.last_pose(), &p.to_array(), duration_s, arc);
                 spline.push_moving(self.t_s + 0.5 * duration_s, via, velocity)?;
             }
-            spline.push_rest(end, p.to_array())?;
+            match velocity {
+                Some(v) => spline.push_moving(end, p.to_array(), v.to_array())?,
+                None => spline.push_rest(end, p.to_array())?,
+            }
         }
         *slot = Phase {
             name,
@@ -404,6 +429,46 @@ mod tests {
                     .all(|(x, y)| (x - y).abs() < 1e-12)
             );
         }
+    }
+
+    #[test]
+    fn hands_passing_a_keyframe_keep_its_velocity_mirrored_and_the_feet_stop() {
+        let start = StartPose {
+            r_sole: Pose6::new(0.0, -0.05, -0.3, 0.0, 0.0, 0.0),
+            l_sole_in_r: Pose6::new(0.0, 0.1, 0.0, 0.0, 0.0, 0.0),
+            l_hand: Pose6::from_array(DOWN),
+            r_hand: mirror(Pose6::from_array(DOWN)),
+            head_rad: [0.0, 0.0],
+        };
+        let through = [0.1, 0.2, -0.3, 0.4, -0.5, 0.6];
+        let mut b = PlanBuilder::new(&start).expect("finite start");
+        let side = Pose6::from_array(SIDE);
+        b.phase(
+            "side",
+            DURATION_S,
+            false,
+            Keyframe::default()
+                .feet(start.r_sole, start.l_sole_in_r)
+                .hands(side)
+                .passing_at(through),
+        )
+        .expect("knots fit");
+        assert_eq!(b.left_hand_pose(), side);
+        b.phase("front", DURATION_S, false, Keyframe::default().hands(side))
+            .expect("knots fit");
+        let plan = b.finish();
+        let at = |spline: &PoseSpline| spline.sample(DURATION_S).map(|s| (s.pos, s.vel));
+        let (l, r) = (at(&plan.l_hand), at(&plan.r_hand));
+        let mirrored = mirror(Pose6::from_array(through)).to_array();
+        for i in 0..6 {
+            assert!((l[i].0 - SIDE[i]).abs() < 1e-12 && (l[i].1 - through[i]).abs() < 1e-12);
+            assert!(
+                (r[i].1 - mirrored[i]).abs() < 1e-12,
+                "right axis {i}: {:?}",
+                r[i]
+            );
+        }
+        assert!(at(&plan.r_sole).iter().all(|(_, v)| v.abs() < 1e-12));
     }
 
     #[test]
