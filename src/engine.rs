@@ -359,6 +359,14 @@ impl Engine {
         self.plan.as_ref()
     }
 
+    /// The last tick's joint targets before the servo-speed limit, rad: the IK's solution of
+    /// the plan, within the joint limits (the goals are these, each moved at most at its
+    /// servo's no-load speed; outside motions they are the goals). How fast these move is how
+    /// fast the plan asks the servos to move.
+    pub fn planned_joints_rad(&self) -> &JointArray<f64> {
+        &self.ik_seed_rad
+    }
+
     /// Replaces the motion parameters (takes effect with the next planned motion).
     pub fn set_params(&mut self, params: MotionParams) {
         self.params = params;

@@ -172,9 +172,18 @@ fn sim_refuses_unknown_robot_fall_and_terrain_clearly() {
     assert!(stderr.contains("--terrain-cm = 9"), "{stderr}");
 }
 
-/// `upright trajectory`'s fastest goal (its multiple of the servo's no-load speed and the line)
-/// and its line on the largest lag behind the plan.
-fn fastest_goal(robot: &std::path::Path) -> (f64, String, String) {
+/// What `upright trajectory` reports on stderr: the fastest goal's and the fastest planned
+/// joint's multiple of its servo's no-load speed (with their lines), and the line on the largest
+/// lag behind the plan.
+struct SpeedReport {
+    goal_ratio: f64,
+    goal_line: String,
+    planned_ratio: f64,
+    planned_line: String,
+    lag_line: String,
+}
+
+fn speed_report(robot: &std::path::Path) -> SpeedReport {
     let out = upright()
         .args(["trajectory", "--motion", "descend", "--robot"])
         .arg(robot)
@@ -182,23 +191,48 @@ fn fastest_goal(robot: &std::path::Path) -> (f64, String, String) {
         .unwrap();
     let stderr = String::from_utf8_lossy(&out.stderr).into_owned();
     assert!(out.status.success(), "{stderr}");
-    let line = stderr
-        .lines()
-        .find(|l| l.starts_with("fastest goal: "))
-        .unwrap_or_else(|| panic!("no fastest-goal line in {stderr}"))
-        .to_owned();
-    let ratio = line
-        .split(" x its servo")
-        .next()
-        .and_then(|s| s.rsplit(' ').next())
-        .and_then(|s| s.parse::<f64>().ok())
-        .unwrap_or_else(|| panic!("no ratio in {line}"));
-    let lag = stderr
-        .lines()
-        .find(|l| l.starts_with("largest lag behind the plan: "))
-        .unwrap_or_else(|| panic!("no lag line in {stderr}"))
-        .to_owned();
-    (ratio, line, lag)
+    let line = |prefix: &str| {
+        stderr
+            .lines()
+            .find(|l| l.starts_with(prefix))
+            .unwrap_or_else(|| panic!("no line starting {prefix:?} in {stderr}"))
+            .to_owned()
+    };
+    let ratio = |line: &str| {
+        line.split(" x its servo")
+            .next()
+            .and_then(|s| s.rsplit(' ').next())
+            .and_then(|s| s.parse::<f64>().ok())
+            .unwrap_or_else(|| panic!("no ratio in {line}"))
+    };
+    let goal_line = line("fastest goal: ");
+    let planned_line = line("fastest planned joint (before the speed limit): ");
+    SpeedReport {
+        goal_ratio: ratio(&goal_line),
+        planned_ratio: ratio(&planned_line),
+        goal_line,
+        planned_line,
+        lag_line: line("largest lag behind the plan: "),
+    }
+}
+
+/// The fastest joint of a `upright trajectory` CSV among the columns whose name contains
+/// `among`, as a multiple of its servo's no-load speed (`no_load_rad_s` by column name).
+fn fastest_in_csv(csv: &str, among: &str, no_load_rad_s: &dyn Fn(&str) -> f64) -> f64 {
+    let mut lines = csv.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let rows: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
+    let mut fastest = 0.0_f64;
+    for pair in rows.windows(2) {
+        let dt_s = pair[1][0].parse::<f64>().unwrap() - pair[0][0].parse::<f64>().unwrap();
+        for (j, name) in header.iter().enumerate().skip(2) {
+            if name.contains(among) {
+                let dq = pair[1][j].parse::<f64>().unwrap() - pair[0][j].parse::<f64>().unwrap();
+                fastest = fastest.max(dq.abs() / dt_s / no_load_rad_s(name));
+            }
+        }
+    }
+    fastest
 }
 
 /// The lag in rad of a "largest lag behind the plan" line (0 for "none").
@@ -216,14 +250,24 @@ fn lag_rad(line: &str) -> f64 {
 #[test]
 fn trajectory_limits_goals_to_the_servos_and_reports_the_lag() {
     let bundled = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("robots/wolfgang");
-    let (ratio, line, lag) = fastest_goal(&bundled);
-    assert!(ratio > 0.1 && ratio <= 1.0 + 1e-9, "{line}");
+    let report = speed_report(&bundled);
+    assert!(
+        report.goal_ratio > 0.1 && report.goal_ratio <= 1.0 + 1e-9,
+        "{}",
+        report.goal_line
+    );
+    assert!(
+        report.planned_ratio >= report.goal_ratio - 1e-9,
+        "{}",
+        report.planned_line
+    );
     // Wolfgang's hand goal leaves the straight arm's reach near the end: the elbow straightens
     // at its servo's speed and trails by 0.04 rad for a few ticks.
-    let bundled_lag_rad = lag_rad(&lag);
-    assert!(bundled_lag_rad < 0.1, "{lag}");
+    let bundled_lag_rad = lag_rad(&report.lag_line);
+    assert!(bundled_lag_rad < 0.1, "{}", report.lag_line);
     // The same sit-down in a tenth of the time: the knees would need 4.5 x their servos' speed.
-    // The goals move at exactly that speed, and fall behind the plan.
+    // The goals move at exactly that speed, and fall behind the plan; the plan's own joints
+    // (`--targets`) move at the 4.5 x.
     let fast = scratch("fast-descend");
     std::fs::create_dir_all(&fast).unwrap();
     for f in ["robot.urdf", "robot.toml", "motions.toml"] {
@@ -236,14 +280,55 @@ fn trajectory_limits_goals_to_the_servos_and_reports_the_lag() {
     );
     assert_ne!(motions, edited, "descend_time_s not found");
     std::fs::write(fast.join("motions.toml"), edited).unwrap();
-    let (fast_ratio, line, lag) = fastest_goal(&fast);
+    let fast_report = speed_report(&fast);
+    let csv = |targets: bool| {
+        let mut cmd = upright();
+        cmd.args(["trajectory", "--motion", "descend", "--robot"])
+            .arg(&fast);
+        if targets {
+            cmd.arg("--targets");
+        }
+        let out = cmd.output().unwrap();
+        assert!(out.status.success());
+        String::from_utf8(out.stdout).unwrap()
+    };
+    let (goals_csv, targets_csv) = (csv(false), csv(true));
+    let model = upright::model::RobotModel::load(&fast).unwrap();
     std::fs::remove_dir_all(&fast).unwrap();
-    assert!((fast_ratio - 1.0).abs() < 1e-3, "{line}");
     assert!(
-        lag_rad(&lag) > 0.3 && lag_rad(&lag) > 5.0 * bundled_lag_rad,
+        (fast_report.goal_ratio - 1.0).abs() < 1e-3,
+        "{}",
+        fast_report.goal_line
+    );
+    let planned = &fast_report.planned_line;
+    assert!(fast_report.planned_ratio > 4.0, "{planned}");
+    let lag = &fast_report.lag_line;
+    assert!(
+        lag_rad(lag) > 0.3 && lag_rad(lag) > 5.0 * bundled_lag_rad,
         "{lag}"
     );
     assert!(lag.contains("cannot follow"), "{lag}");
+    // The CSVs: the goals never exceed the servos' speed (to the 6 printed digits); the
+    // targets reach the reported multiple, and the knees' 4.5 x.
+    let no_load_rad_s = |name: &str| {
+        let role = upright::joints::Role::ALL
+            .into_iter()
+            .find(|r| r.key() == name)
+            .unwrap_or_else(|| panic!("column {name} is no joint"));
+        model.servos[role].no_load_speed_rad_s
+    };
+    let goal_ratio = fastest_in_csv(&goals_csv, "", &no_load_rad_s);
+    assert!(goal_ratio < 1.0 + 1e-3, "goals at {goal_ratio} x");
+    let target_ratio = fastest_in_csv(&targets_csv, "", &no_load_rad_s);
+    assert!(
+        (target_ratio - fast_report.planned_ratio).abs() < 0.01,
+        "targets at {target_ratio} x, reported {planned}"
+    );
+    let knee_ratio = fastest_in_csv(&targets_csv, "knee", &no_load_rad_s);
+    assert!(
+        (4.0..5.0).contains(&knee_ratio),
+        "knee targets at {knee_ratio} x"
+    );
 }
 
 /// `upright trajectory … | head -1`: the reader closes the pipe after the first line, and the

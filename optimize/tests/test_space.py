@@ -4,7 +4,7 @@ import optuna
 import pytest
 
 from upright_optimize.study import make_sampler, search_space
-from upright_optimize.upright import UsageError, read_params, servo_speeds
+from upright_optimize.upright import UsageError, joint_trajectory, read_params, servo_speeds
 
 
 def test_search_space_comes_from_upright_params(binary):
@@ -49,22 +49,42 @@ def test_servo_speeds_from_robot_toml():
     assert s["l_knee"] == pytest.approx(4.82) and s["head_pan"] == pytest.approx(8.17)
 
 
-def test_the_speed_guard_sees_a_jump_inside_a_long_enough_phase():
+def test_the_speed_guard_sees_a_leg_jump_inside_a_long_enough_phase():
     from upright_optimize import guards
-    header = ["t_s", "phase", "l_knee", "head_pan"]
-    speeds = {"l_knee": 4.0, "head_pan": 8.0}
+    header = ["t_s", "phase", "l_knee", "r_ankle_pitch", "head_pan"]
+    speeds = {"l_knee": 4.0, "r_ankle_pitch": 4.0, "head_pan": 8.0}
     # A 1 s phase moving the knee by 1 rad is slow enough (peak 15/8 rad/s < 4) ...
-    smooth = [[i * 0.005, "p", min(i * 0.005, 1.0), 0.0] for i in range(201)]
+    smooth = [[i * 0.005, "p", min(i * 0.005, 1.0), 0.0, 0.0] for i in range(201)]
     assert not guards.too_fast(guards.phase_checks(header, smooth, speeds))
     tick = guards.fastest_tick(header, smooth, speeds)
     assert tick.joint == "l_knee" and not tick.too_fast
-    # ... but the same phase with the head goal jumping 2 rad in one tick is not.
-    jumpy = [r[:3] + [2.0 if r[0] >= 0.5 else 0.0] for r in smooth]
+    # ... but the same phase with the ankle jumping 2 rad in one tick is not.
+    jumpy = [r[:3] + [2.0 if r[0] >= 0.5 else 0.0, 0.0] for r in smooth]
     assert not guards.too_fast(guards.phase_checks(header, jumpy, speeds))
     tick = guards.fastest_tick(header, jumpy, speeds)
-    assert tick.too_fast and tick.joint == "head_pan"
-    assert tick.ratio == pytest.approx(2.0 / 0.005 / 8.0)
-    assert tick.violation_s == pytest.approx(2.0 / 8.0 - 0.005)
+    assert tick.too_fast and tick.joint == "r_ankle_pitch"
+    assert tick.ratio == pytest.approx(2.0 / 0.005 / 4.0)
+    assert tick.violation_s == pytest.approx(2.0 / 4.0 - 0.005)
+    # The tick check looks at the legs only (the arms' and head's IK is best effort): a head
+    # jump is left to the phase bound.
+    head_jump = [r[:4] + [2.0 if r[0] >= 0.5 else 0.0] for r in smooth]
+    assert not guards.fastest_tick(header, head_jump, speeds).too_fast
+    assert guards.fastest_tick(header, head_jump, speeds, joints=lambda j: True).joint == "head_pan"
+
+
+def test_the_speed_guard_checks_the_plan_of_the_shipped_front_motion(binary):
+    """The plan's leg joints before the engine's limit (`upright trajectory --targets`): the
+    shipped Wolfgang front passes at 1x, and a foot_ground phase a third as long does not,
+    though its goals (limited by the engine) never move faster than the servos."""
+    from upright_optimize import guards
+    speeds = servo_speeds("wolfgang")
+    planned = joint_trajectory(binary, "wolfgang", "front", {}, targets=True)
+    assert not guards.fastest_tick(*planned, speeds).too_fast
+    short = {"front.time_foot_ground_front_s": 0.2}
+    tick = guards.fastest_tick(*joint_trajectory(binary, "wolfgang", "front", short, targets=True), speeds)
+    assert tick.too_fast and tick.phase == "foot_ground" and guards.is_leg(tick.joint)
+    goals = guards.fastest_tick(*joint_trajectory(binary, "wolfgang", "front", short), speeds)
+    assert goals.ratio <= 1.0 + 1e-3
 
 
 def test_the_speed_guard_bounds_a_move_from_rest_to_rest_across_phases():

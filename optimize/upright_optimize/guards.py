@@ -14,10 +14,15 @@ turns back), taken from the joint goals of the sampled parameters (`upright traj
 500 Hz control rate the simulator runs; the arm goals depend on the rate), so the bound follows
 the actual kinematics of the trial instead of a guess from the parameter ranges.
 
-Jumps. A goal can also move faster than its servo inside a phase that is long enough: the IK
-switching branches from one tick to the next. The engine limits its goals to the servos'
-no-load speed, so this fires only for `factor` < 1: every tick's speed |Δq|/Δt is checked against
-factor · ω_no_load; its violation is the time the move needs at that speed minus the tick.
+The legs, tick by tick. The bound above takes each joint's move as a quintic in time, but the
+splines are Cartesian: the IK maps them to joints nonlinearly, and a leg joint can move much
+faster than the bound for a few ticks (where a small Cartesian step takes a large joint step,
+e.g. near a stretched knee). So the plan's leg joints before the engine's speed limit (`upright trajectory
+--targets`) are checked at every tick against factor · ω_no_load; a violation is the time the
+fastest tick's move needs at that speed minus the tick. The arms are checked by the phase bound
+only: their IK is best effort and jumps where a hand leaves its reach or an arm joint meets its
+limit, which the engine's limit turns at the servo's speed (the arm is late, the robot is
+carried by the legs).
 
 A trial whose trajectory cannot be computed is not rejected here; the simulator judges it.
 """
@@ -89,9 +94,16 @@ def too_fast(checks: list[PhaseCheck]) -> list[PhaseCheck]:
     return [c for c in checks if c.too_fast]
 
 
+LEG_JOINT_WORDS = ("hip", "knee", "ankle")
+
+
+def is_leg(joint: str) -> bool:
+    return any(w in joint for w in LEG_JOINT_WORDS)
+
+
 @dataclass
 class TickCheck:
-    """The fastest goal between two ticks of a joint trajectory."""
+    """The fastest joint between two ticks of a joint trajectory."""
     t_s: float
     phase: str
     joint: str
@@ -105,8 +117,9 @@ class TickCheck:
 
 
 def fastest_tick(header: list[str], rows: list[list], speeds: dict[str, float],
-                 factor: float = 1.0) -> TickCheck | None:
-    """The goal moving fastest, relative to its servo, between consecutive rows."""
+                 factor: float = 1.0, joints=is_leg) -> TickCheck | None:
+    """The joint among those `joints` accepts (by name; default the legs') moving fastest,
+    relative to its servo, between consecutive rows."""
     best = None
     for a, b in zip(rows, rows[1:]):
         dt = b[0] - a[0]
@@ -114,7 +127,7 @@ def fastest_tick(header: list[str], rows: list[list], speeds: dict[str, float],
             continue
         for j in range(2, len(header)):
             w = speeds.get(header[j])
-            if not w:
+            if not w or not joints(header[j]):
                 continue
             dq = abs(b[j] - a[j])
             ratio = dq / dt / (factor * w)

@@ -220,12 +220,13 @@ class Runner:
         if not self.guarded:
             return None
         traj = joint_trajectory(self.cfg.binary, self.cfg.robot, self.cfg.fall, values)
-        if traj is None:
+        planned = joint_trajectory(self.cfg.binary, self.cfg.robot, self.cfg.fall, values, targets=True)
+        if traj is None or planned is None:
             job.extra["speed_violation_s"] = 0.0
             return None
         factor = self.cfg.speed_factor
         bad = guards.too_fast(guards.phase_checks(*traj, self.speeds, factor))
-        tick = guards.fastest_tick(*traj, self.speeds, factor)
+        tick = guards.fastest_tick(*planned, self.speeds, factor)
         jump = tick if tick is not None and tick.too_fast else None
         job.extra["speed_violation_s"] = max(
             [c.min_duration_s - c.duration_s for c in bad] + ([jump.violation_s] if jump else []), default=0.0)
@@ -236,8 +237,8 @@ class Runner:
                 f"{worst.min_duration_s:.3f} s at {factor:g}x its servo's no-load speed")
         elif jump:
             job.extra["too_fast"] = (
-                f"the {jump.joint} goal moves at {jump.speed_rad_s:.1f} rad/s at {jump.t_s:.3f} s "
-                f"({jump.phase or 'between motions'}), {jump.ratio * factor:.1f}x its servo's no-load speed "
+                f"the plan moves {jump.joint} at {jump.speed_rad_s:.1f} rad/s at {jump.t_s:.3f} s "
+                f"({jump.phase or 'between motions'}), {jump.ratio * factor:.2f}x its servo's no-load speed "
                 f"(allowed: {factor:g}x)")
         else:
             return None

@@ -157,9 +157,10 @@ def motions_path(robot: str) -> Path:
 
 
 def joint_trajectory(binary: Path, robot: str, motion: str, values: dict[str, float],
-                     rate_hz: int = 500) -> tuple[list[str], list[list[str | float]]] | None:
+                     rate_hz: int = 500, targets: bool = False) -> tuple[list[str], list[list[str | float]]] | None:
     """Joint goals of `motion` with `values` overriding motions.toml: (header, rows of
-    t_s, phase, joints...). None if the trajectory cannot be computed (the simulator will
+    t_s, phase, joints...); with `targets`, the plan's joint targets before the engine's
+    servo-speed limit instead. None if the trajectory cannot be computed (the simulator will
     judge such a trial)."""
     src = robot_dir(robot)
     with tempfile.TemporaryDirectory(prefix="upright-traj-") as tmp:
@@ -169,7 +170,7 @@ def joint_trajectory(binary: Path, robot: str, motion: str, values: dict[str, fl
                 (t / f.name).symlink_to(f)
         (t / "motions.toml").write_text(edited_motions((src / "motions.toml").read_text(), values))
         cmd = [str(binary), "trajectory", "--robot", str(t), "--motion", motion_of(motion),
-               "--rate-hz", str(rate_hz)]
+               "--rate-hz", str(rate_hz)] + (["--targets"] if targets else [])
         try:
             out = subprocess.run(cmd, capture_output=True, text=True, timeout=60)
         except (OSError, subprocess.TimeoutExpired):

@@ -1,7 +1,8 @@
 //! `upright`: offline tools around the stand-up engine.
 //!
 //! - `upright trajectory --robot R --motion M`: plans motion M from a lying (or, for rise,
-//!   descend and walkready, a zero) pose and prints the joint goals as CSV, one row per tick.
+//!   descend and walkready, a zero) pose and prints the joint goals as CSV, one row per tick
+//!   (`--targets`: the plan's joint targets before the servo-speed limit).
 //! - `upright params --robot R --motion M`: the motion's parameters with value, unit, min and max
 //!   as JSON (the optimizer's search space).
 //! - `upright sim --robot R --fall F`: one simulated fall and stand-up, with a summary (or JSON),
@@ -57,6 +58,11 @@ enum Cmd {
         /// from the previous tick, so the goals depend on the rate.
         #[arg(long, default_value_t = 500.0)]
         rate_hz: f64,
+        /// Print the plan's joint targets before the servo-speed limit instead of the goals:
+        /// how fast these move is how fast the plan asks the servos to move (the optimizer's
+        /// speed guard reads them).
+        #[arg(long)]
+        targets: bool,
     },
     /// Print a motion's parameters (value, unit, min, max) as JSON.
     Params {
@@ -248,7 +254,7 @@ fn lying(motion: Motion) -> (UnitQuaternion<f64>, Command) {
     }
 }
 
-fn trajectory(robot: &str, motion: &str, rate_hz: f64) -> Result<(), Failure> {
+fn trajectory(robot: &str, motion: &str, rate_hz: f64, targets: bool) -> Result<(), Failure> {
     let motion = parse_motion(motion)?;
     if !(rate_hz.is_finite() && (1.0..=10_000.0).contains(&rate_hz)) {
         return Err(format!("--rate-hz {rate_hz} must be within [1, 10000]").into());
@@ -273,8 +279,11 @@ fn trajectory(robot: &str, motion: &str, rate_hz: f64) -> Result<(), Failure> {
     let period_ns = (1e9 / rate_hz) as u64;
     let (mut t_ns, mut worst_leg, mut worst_arm) = (0u64, 0.0_f64, 0.0_f64);
     let mut previous = joints;
-    // The goal moving fastest relative to its servo's no-load speed: (ratio, role, speed, t, phase).
+    let mut previous_planned = joints;
+    // The goal, and the planned joint, moving fastest relative to its servo's no-load speed:
+    // (ratio, role, speed, t, phase).
     let mut fastest = (0.0_f64, Role::ALL[0], 0.0_f64, 0.0_f64, "");
+    let mut fastest_planned = fastest;
     // The goal furthest behind its target (goals are limited to the no-load speed): (lag, role,
     // t, phase).
     let mut behind = (0.0_f64, None, 0.0_f64, "");
@@ -289,11 +298,29 @@ fn trajectory(robot: &str, motion: &str, rate_hz: f64) -> Result<(), Failure> {
             .map_or(trunk, |t| t.r_sole.rotation.inverse());
         // The servos follow perfectly: the measured joints are the last goals.
         let out = *engine.tick(&input(t_ns, planned, previous));
+        let planned_joints = *engine.planned_joints_rad();
         for r in Role::ALL {
+            let t_s = t_ns as f64 * 1e-9;
+            let no_load_rad_s = model.servos[r].no_load_speed_rad_s;
             let speed_rad_s = (out.goals_rad[r] - previous[r]).abs() * rate_hz;
-            let ratio = speed_rad_s / model.servos[r].no_load_speed_rad_s;
-            if t_ns > 0 && ratio > fastest.0 {
-                fastest = (ratio, r, speed_rad_s, t_ns as f64 * 1e-9, out.phase_name);
+            if t_ns > 0 && speed_rad_s / no_load_rad_s > fastest.0 {
+                fastest = (
+                    speed_rad_s / no_load_rad_s,
+                    r,
+                    speed_rad_s,
+                    t_s,
+                    out.phase_name,
+                );
+            }
+            let speed_rad_s = (planned_joints[r] - previous_planned[r]).abs() * rate_hz;
+            if t_ns > 0 && speed_rad_s / no_load_rad_s > fastest_planned.0 {
+                fastest_planned = (
+                    speed_rad_s / no_load_rad_s,
+                    r,
+                    speed_rad_s,
+                    t_s,
+                    out.phase_name,
+                );
             }
         }
         if out.speed_lag_rad > behind.0 {
@@ -305,7 +332,13 @@ fn trajectory(robot: &str, motion: &str, rate_hz: f64) -> Result<(), Failure> {
             );
         }
         previous = out.goals_rad;
-        let row: Vec<String> = out.goals_rad.0.iter().map(|g| format!("{g:.6}")).collect();
+        previous_planned = planned_joints;
+        let printed = if targets {
+            planned_joints
+        } else {
+            out.goals_rad
+        };
+        let row: Vec<String> = printed.0.iter().map(|g| format!("{g:.6}")).collect();
         writeln!(
             csv,
             "{:.4},{},{}",
@@ -330,11 +363,18 @@ fn trajectory(robot: &str, motion: &str, rate_hz: f64) -> Result<(), Failure> {
         worst_leg * 1e3,
         worst_arm * 1e3
     );
-    let (ratio, role, speed_rad_s, t_s, phase) = fastest;
-    eprintln!(
-        "fastest goal: {} {speed_rad_s:.1} rad/s at {t_s:.3} s ({phase}), {ratio:.1} x its servo's no-load speed",
-        role.key(),
-    );
+    for (what, (ratio, role, speed_rad_s, t_s, phase)) in [
+        ("fastest goal", fastest),
+        (
+            "fastest planned joint (before the speed limit)",
+            fastest_planned,
+        ),
+    ] {
+        eprintln!(
+            "{what}: {} {speed_rad_s:.1} rad/s at {t_s:.3} s ({phase}), {ratio:.2} x its servo's no-load speed",
+            role.key(),
+        );
+    }
     match behind {
         (lag_rad, Some(role), t_s, phase) => eprintln!(
             "largest lag behind the plan: {} {lag_rad:.3} rad at {t_s:.3} s ({phase}): the plan asks \
@@ -666,7 +706,8 @@ fn main() -> ExitCode {
             robot,
             motion,
             rate_hz,
-        } => trajectory(&robot, &motion, rate_hz),
+            targets,
+        } => trajectory(&robot, &motion, rate_hz, targets),
         Cmd::Params { robot, motion } => params(&robot, &motion),
         Cmd::Sim(args) => sim(&args),
         Cmd::Eval => eval_worker(),
