@@ -291,45 +291,35 @@ fn trajectory(robot: &str, motion: &str, rate_hz: f64, targets: bool) -> Result<
         // The trunk lies as it fell, except in stabilized phases: there it is where the plan
         // puts it (the right sole flat on the ground), so that the stabilizer, which corrects
         // only the difference, adds nothing that a real robot on its plan would not see.
+        let t_s = t_ns as f64 * 1e-9;
         let planned = engine
             .plan()
-            .map(|p| p.sample(t_ns as f64 * 1e-9))
+            .map(|p| p.sample(t_s))
             .filter(|t| t.stabilized)
             .map_or(trunk, |t| t.r_sole.rotation.inverse());
         // The servos follow perfectly: the measured joints are the last goals.
         let out = *engine.tick(&input(t_ns, planned, previous));
         let planned_joints = *engine.planned_joints_rad();
         for r in Role::ALL {
-            let t_s = t_ns as f64 * 1e-9;
             let no_load_rad_s = model.servos[r].no_load_speed_rad_s;
-            let speed_rad_s = (out.goals_rad[r] - previous[r]).abs() * rate_hz;
-            if t_ns > 0 && speed_rad_s / no_load_rad_s > fastest.0 {
-                fastest = (
-                    speed_rad_s / no_load_rad_s,
-                    r,
-                    speed_rad_s,
-                    t_s,
-                    out.phase_name,
-                );
-            }
-            let speed_rad_s = (planned_joints[r] - previous_planned[r]).abs() * rate_hz;
-            if t_ns > 0 && speed_rad_s / no_load_rad_s > fastest_planned.0 {
-                fastest_planned = (
-                    speed_rad_s / no_load_rad_s,
-                    r,
-                    speed_rad_s,
-                    t_s,
-                    out.phase_name,
-                );
+            for (best, now_rad, before_rad) in [
+                (&mut fastest, out.goals_rad[r], previous[r]),
+                (&mut fastest_planned, planned_joints[r], previous_planned[r]),
+            ] {
+                let speed_rad_s = (now_rad - before_rad).abs() * rate_hz;
+                if t_ns > 0 && speed_rad_s / no_load_rad_s > best.0 {
+                    *best = (
+                        speed_rad_s / no_load_rad_s,
+                        r,
+                        speed_rad_s,
+                        t_s,
+                        out.phase_name,
+                    );
+                }
             }
         }
         if out.speed_lag_rad > behind.0 {
-            behind = (
-                out.speed_lag_rad,
-                out.speed_lag_joint,
-                t_ns as f64 * 1e-9,
-                out.phase_name,
-            );
+            behind = (out.speed_lag_rad, out.speed_lag_joint, t_s, out.phase_name);
         }
         previous = out.goals_rad;
         previous_planned = planned_joints;
@@ -339,14 +329,7 @@ fn trajectory(robot: &str, motion: &str, rate_hz: f64, targets: bool) -> Result<
             out.goals_rad
         };
         let row: Vec<String> = printed.0.iter().map(|g| format!("{g:.6}")).collect();
-        writeln!(
-            csv,
-            "{:.4},{},{}",
-            t_ns as f64 * 1e-9,
-            out.phase_name,
-            row.join(",")
-        )
-        .map_err(stdout_failure)?;
+        writeln!(csv, "{t_s:.4},{},{}", out.phase_name, row.join(",")).map_err(stdout_failure)?;
         worst_leg = worst_leg.max(out.ik.leg_position_error_m);
         worst_arm = worst_arm.max(out.ik.arm_position_error_m);
         if !matches!(out.state, State::StandingUp | State::SittingDown) {
