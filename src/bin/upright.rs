@@ -288,10 +288,10 @@ fn trajectory(robot: &str, motion: &str, rate_hz: f64, targets: bool) -> Result<
     // t, phase).
     let mut behind = (0.0_f64, None, 0.0_f64, "");
     loop {
+        let t_s = t_ns as f64 * 1e-9;
         // The trunk lies as it fell, except in stabilized phases: there it is where the plan
         // puts it (the right sole flat on the ground), so that the stabilizer, which corrects
         // only the difference, adds nothing that a real robot on its plan would not see.
-        let t_s = t_ns as f64 * 1e-9;
         let planned = engine
             .plan()
             .map(|p| p.sample(t_s))
