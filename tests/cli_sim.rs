@@ -14,8 +14,8 @@ fn scratch(name: &str) -> std::path::PathBuf {
     std::env::temp_dir().join(format!("upright-cli-sim-{}-{name}", std::process::id()))
 }
 
-#[test]
-fn eval_answers_good_malformed_and_out_of_range_lines_and_keeps_serving() {
+/// `upright eval` fed `requests`, one per line, until its stdin closes.
+fn eval(requests: &[&str]) -> std::process::Output {
     let mut child = upright()
         .arg("eval")
         .stdin(Stdio::piped())
@@ -23,17 +23,21 @@ fn eval_answers_good_malformed_and_out_of_range_lines_and_keeps_serving() {
         .stderr(Stdio::piped())
         .spawn()
         .unwrap();
-    let requests = [
-        r#"{"id": "good", "robot": "wolfgang", "fall": "front", "seeds": [1], "terrain_cm": 0}"#,
-        r#"{"id": "broken", "robot": "#,
-        r#"{"id": 3, "robot": "wolfgang", "fall": "front", "params": {"front.time_to_squat_s": 99}}"#,
-    ];
     let mut stdin = child.stdin.take().unwrap();
     for r in requests {
         writeln!(stdin, "{r}").unwrap();
     }
     drop(stdin);
-    let out = child.wait_with_output().unwrap();
+    child.wait_with_output().unwrap()
+}
+
+#[test]
+fn eval_answers_good_malformed_and_out_of_range_lines_and_keeps_serving() {
+    let out = eval(&[
+        r#"{"id": "good", "robot": "wolfgang", "fall": "front", "seeds": [1], "terrain_cm": 0}"#,
+        r#"{"id": "broken", "robot": "#,
+        r#"{"id": 3, "robot": "wolfgang", "fall": "front", "params": {"front.time_to_squat_s": 99}}"#,
+    ]);
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert!(out.status.success(), "exit {:?}: {stderr}", out.status);
     let stdout = String::from_utf8(out.stdout).unwrap();
@@ -99,18 +103,17 @@ fn the_documented_guard_off_front_request_stands_up_faster_than_the_paper() {
         "{path}"
     );
     request["seeds"] = serde_json::json!([0, 1]);
-    let mut child = upright()
-        .arg("eval")
-        .stdin(Stdio::piped())
-        .stdout(Stdio::piped())
-        .spawn()
-        .unwrap();
-    writeln!(child.stdin.take().unwrap(), "{request}").unwrap();
-    let out = child.wait_with_output().unwrap();
-    assert!(out.status.success());
+    let out = eval(&[&request.to_string()]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let answer: Value = serde_json::from_slice(&out.stdout).unwrap();
     assert_eq!(answer["ok"], true, "{answer}");
-    for rep in answer["repetitions"].as_array().unwrap() {
+    let reps = answer["repetitions"].as_array().unwrap();
+    assert_eq!(reps.len(), 2, "{answer}");
+    for rep in reps {
         assert_eq!(rep["success"], true, "{rep}");
         let t = rep["time_to_stand_s"].as_f64().unwrap();
         assert!(t < 2.7, "seed {}: {t} s", rep["seed"]);
