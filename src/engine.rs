@@ -201,6 +201,9 @@ pub struct Output {
     /// Times the current (or last) stand-up started its motion again after the robot fell
     /// back in a stabilized phase ([`Engine::set_fall_back_replans`]).
     pub replans: u8,
+    /// Rolls the current (or last) stand-up made: 0 from the front or back, 1 for a side fall
+    /// that the first roll took off its side, up to 1 + [`EXTRA_SIDE_ROLLS`].
+    pub side_rolls: u8,
 }
 
 /// The stand-up engine of one robot.
@@ -306,6 +309,7 @@ impl Engine {
                 input_fault: false,
                 fault: None,
                 replans: 0,
+                side_rolls: 0,
             },
         }
     }
@@ -421,6 +425,7 @@ impl Engine {
         if matches!(cmd, Command::StandUp(_)) {
             self.side_rolls_left = EXTRA_SIDE_ROLLS;
             self.out.replans = 0;
+            self.out.side_rolls = 0;
         }
         self.pending = Some(cmd);
         Ok(())
@@ -499,6 +504,9 @@ impl Engine {
                 self.ik_seed_rad = self.out.goals_rad;
                 self.plan_start_ns = input.t_ns;
                 self.plan_time_scale = self.time_scale;
+                if matches!(motion, Motion::SideLeft | Motion::SideRight) {
+                    self.out.side_rolls += 1;
+                }
                 let state = if motion == Motion::Descend {
                     State::SittingDown
                 } else {

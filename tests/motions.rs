@@ -160,8 +160,8 @@ fn a_side_roll_continues_with_the_motion_for_how_the_robot_lies_after_it() {
 }
 
 /// A roll that leaves the robot on its side is followed by another roll, at most
-/// `EXTRA_SIDE_ROLLS` more, and then by the back motion; a new stand-up command allows the extra
-/// rolls again.
+/// `EXTRA_SIDE_ROLLS` more, and then by the back motion; the output counts the rolls, and a new
+/// stand-up command allows the extra rolls again.
 #[test]
 fn a_robot_still_on_its_side_after_a_roll_rolls_again_then_runs_the_back_motion() {
     let (model, motions) = common::load("wolfgang");
@@ -181,6 +181,7 @@ fn a_robot_still_on_its_side_after_a_roll_rolls_again_then_runs_the_back_motion(
         }
         // Each plan that starts, in order (a new plan starts at motion time 0).
         let mut motions_run = Vec::new();
+        let mut rolls_counted = Vec::new();
         loop {
             t += TICK_NS;
             let out = *engine.tick(&common::input(&model, t, joints, trunk));
@@ -189,10 +190,15 @@ fn a_robot_still_on_its_side_after_a_roll_rolls_again_then_runs_the_back_motion(
             }
             if out.motion_time_s < 0.001 || motions_run.last() != Some(&out.motion) {
                 motions_run.push(out.motion);
+                rolls_counted.push(out.side_rolls);
             }
             assert!(t < 120_000_000_000, "the stand-up never ends");
         }
         assert_eq!(motions_run, expected, "attempt {attempt}");
+        // 1, 2, … while rolling; the back motion keeps the count of the rolls before it.
+        let rolls = 1 + upright::engine::EXTRA_SIDE_ROLLS;
+        let expected_counts: Vec<u8> = (1..=rolls).chain([rolls]).collect();
+        assert_eq!(rolls_counted, expected_counts, "attempt {attempt}");
     }
 }
 

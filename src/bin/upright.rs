@@ -578,6 +578,13 @@ fn write_summary(
         1e3 * o.max_leg_ik_error_m,
         o.longest_ik_unreachable_s
     )?;
+    if o.side_rolls > 1 {
+        writeln!(
+            out,
+            "  rolled {} times before leaving the side",
+            o.side_rolls
+        )?;
+    }
     if o.replans > 0 {
         writeln!(
             out,

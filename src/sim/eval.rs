@@ -36,7 +36,7 @@
 //! A result: `{"id", "ok": true, "robot", "fall", "repetitions": [{"seed", "fall", "success",
 //! "time_to_stand_s", "objectives": {"s", "t", "p", "h"}, "reason", "motion",
 //! "self_collision_ticks", "self_collision_bodies", "min_abs_fused_pitch_deg", "max_head_height_m",
-//! "max_leg_ik_error_m", "longest_ik_unreachable_s", "replans", "sim_time_s",
+//! "max_leg_ik_error_m", "longest_ik_unreachable_s", "replans", "side_rolls", "sim_time_s",
 //! "wall_time_s"}, …], "mean": {"s", "t", "p", "h"}, "success_rate", "wall_time_s"}`, or
 //! `{"id", "ok": false, "error": "…"}` with a message naming the field and value.
 //!
@@ -212,8 +212,8 @@ pub fn scenario_options(
 
 /// The outcome of one attempt as JSON (`success`, `time_to_stand_s`, `objectives`, `reason`,
 /// `motion`, `self_collision_ticks`, `self_collision_bodies`, `min_abs_fused_pitch_deg`, `max_head_height_m`,
-/// `max_leg_ik_error_m`, `longest_ik_unreachable_s`, `replans`, `sim_time_s`). Non-finite numbers become
-/// `null`.
+/// `max_leg_ik_error_m`, `longest_ik_unreachable_s`, `replans`, `side_rolls`, `sim_time_s`).
+/// Non-finite numbers become `null`.
 pub fn outcome_json(o: &Outcome) -> Map<String, Value> {
     let mut m = Map::new();
     m.insert("success".into(), json!(o.success));
@@ -245,6 +245,7 @@ pub fn outcome_json(o: &Outcome) -> Map<String, Value> {
         json!(o.longest_ik_unreachable_s),
     );
     m.insert("replans".into(), json!(o.replans));
+    m.insert("side_rolls".into(), json!(o.side_rolls));
     m.insert("sim_time_s".into(), json!(o.sim_time_s));
     m
 }

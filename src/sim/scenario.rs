@@ -285,6 +285,9 @@ pub struct Outcome {
     /// Times the engine started the stand-up again after falling back
     /// ([`ScenarioOptions::fall_back_replans`]): 0 means the first motion decided it.
     pub replans: u8,
+    /// Rolls of a side fall's stand-up ([`crate::engine::Output::side_rolls`]; 0 from the front
+    /// or back).
+    pub side_rolls: u8,
 }
 
 /// One control tick of an attempt, for plots and CSV.
@@ -584,6 +587,7 @@ impl Measure {
             max_leg_ik_error_m: self.max_leg_ik_error_m,
             longest_ik_unreachable_s: self.longest_unreachable_s,
             replans: out.replans,
+            side_rolls: out.side_rolls,
         }
     }
 }
