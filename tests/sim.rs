@@ -119,18 +119,18 @@ fn the_outcome_reports_leg_misses_and_the_bodies_that_touched() {
     }
 }
 
-/// Wolfgang lying on its left side on seed 37's 1 cm terrain. With the lower hand along the body
-/// during the roll (the push pose at that hand's old place), the rolls do not bring the trunk onto
-/// its back, and the attempt ends in the front motion and times out; with the hand pressing the
-/// ground ahead of the belly, the roll tips it onto its back and the back motion stands it up at
-/// the first try.
+/// Wolfgang lying on its left side on seed 37's 1 cm terrain. With the hand pressing the ground
+/// ahead of the belly, the first roll tips it onto its back and the back motion stands it up;
+/// with the lower hand along the body during the roll (the push pose at that hand's old place),
+/// the roll leaves it on its side, and the engine has to roll it again.
 #[test]
-fn the_lower_hand_pushing_off_rolls_a_side_fall_onto_the_back() {
+fn the_lower_hand_pushing_off_rolls_a_side_fall_onto_the_back_in_one_roll() {
     let (model, mut motions) = common::load("wolfgang");
     let opts = on_terrain(Fall::Left, 37);
     let pushing = run(&model, &motions.params(), &opts, None).unwrap();
     assert!(pushing.success, "{pushing:?}");
     assert_eq!(pushing.motion, Some(upright::motion::Motion::Back));
+    assert_eq!(pushing.side_rolls, 1, "{pushing:?}");
     assert_eq!(pushing.replans, 0, "{pushing:?}");
     let arm_m = motions.params().stance.arm_extended_length_m;
     for (key, value_m) in [
@@ -141,12 +141,7 @@ fn the_lower_hand_pushing_off_rolls_a_side_fall_onto_the_back() {
         motions.set("side", key, value_m).unwrap();
     }
     let along_body = run(&model, &motions.params(), &opts, None).unwrap();
-    assert!(!along_body.success, "{along_body:?}");
-    assert_eq!(
-        along_body.motion,
-        Some(upright::motion::Motion::Front),
-        "{along_body:?}"
-    );
+    assert!(along_body.side_rolls >= 2, "{along_body:?}");
 }
 
 /// Darwin stands up from the front on seed 36's 1 cm terrain and then stands still. With rapier's
