@@ -133,8 +133,8 @@ impl ArmIk {
     /// search over the closed-form branches. Near a singularity (e.g. the hole around the
     /// shoulder pitch axis that a bent arm cannot reach) a Newton step can still land far from
     /// `reference`; the engine limits how fast its goals move. Where the target is out of reach
-    /// and a joint steps more than [`SMOOTH_STEP_RAD`], the move competes with the position
-    /// refinement alone and with `reference` itself on [`tracking_cost`].
+    /// and a joint steps more than `SMOOTH_STEP_RAD`, the move competes with the position
+    /// refinement alone and with `reference` itself on `tracking_cost`.
     pub fn solve_near(&self, target: &Isometry3<f64>, reference: &[f64; 3]) -> IkSolution<3> {
         if !target.translation.vector.iter().all(|v| v.is_finite()) {
             return IkSolution::unreachable(self.chain.clamp(reference));

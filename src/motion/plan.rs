@@ -233,7 +233,7 @@ impl PlanBuilder {
 
     /// Appends a phase of `duration_s` ending in keyframe `k`. Every knot is at rest but the
     /// hands' with `k.hands_velocity`; a hand moving with `k.hands_arc` > 0 gets a moving knot
-    /// halfway (see [`arc_midpoint`]).
+    /// halfway (see `arc_midpoint`).
     pub fn phase(
         &mut self,
         name: &'static str,

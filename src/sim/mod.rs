@@ -6,7 +6,8 @@
 //!   the torso as the free-floating root of one reduced-coordinate multibody, one revolute
 //!   multibody joint per URDF revolute joint (limits from the URDF), primitive colliders, ground,
 //!   robot–ground contacts and the self-collisions between links of different limbs that are at
-//!   least three joints apart (e.g. forearm against thigh).
+//!   least four joints apart (e.g. forearm against thigh); the body plan from the URDF is
+//!   `body_plan`'s, the ground (flat or a seeded height field) [`ground`]'s.
 //! - [`Servo`] ([`servo`]): position PD with the torque–speed line, viscous and Coulomb friction,
 //!   armature, optional command latency and backlash.
 //! - [`Imu`] ([`imu`]): orientation, angular velocity and specific force of the IMU frame, with
@@ -23,7 +24,10 @@
 //! however, strictly deterministic: no threads, no hash-map iteration order, seeded noise; the
 //! same options, seed and commands give bit-identical states.
 
+mod body_plan;
+mod convert;
 pub mod eval;
+pub mod ground;
 pub mod imu;
 pub mod plot;
 mod rng;

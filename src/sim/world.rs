@@ -1,10 +1,8 @@
 //! [`SimWorld`]: the rapier world of one robot on the ground.
 //!
-//! Building: the URDF tree is walked depth-first from its root link (the base frame, torso).
-//! Every link reached through a revolute (or continuous) joint becomes a rigid body whose frame
-//! is the URDF link frame; a link reached through a fixed joint is merged into its parent's body
-//! (its mass, if any, is added; its frame and colliders keep their offset). The bodies form one
-//! reduced-coordinate multibody, the torso its free-floating root. Each revolute joint becomes
+//! Building: the bodies come from the URDF's body plan (`body_plan`: one body per link
+//! reached through a revolute joint, fixed-joint children merged into their parent). They form
+//! one reduced-coordinate multibody, the torso its free-floating root. Each revolute joint becomes
 //! a multibody joint with the URDF limits and with contacts between its two bodies disabled; the
 //! servo of its role drives it ([`super::servo`]), rapier adds the servo's armature to the mass
 //! matrix and its viscous friction as implicit joint damping; Coulomb friction is a smoothed
@@ -12,7 +10,7 @@
 //! step), and a joint's limit constraint, which costs the same, is armed only in the steps that
 //! begin with the joint beyond its range (the only steps in which it acts). The URDF
 //! `<dynamics>` values are not used. "Touching" means the contact solver
-//! applied a positive normal impulse in that step.
+//! applied a positive normal impulse in that step. The ground is [`super::ground`]'s.
 //!
 //! Self-collisions: two bodies collide when they belong to different limbs (the subtrees
 //! hanging off the torso; the torso counts as its own), are at least four joints apart in the
@@ -20,44 +18,28 @@
 //! colliders do not already overlap at q = 0. That keeps forearm–thigh, arm–arm, leg–leg,
 //! hand–head and torso–shank contacts and drops the ones inside a limb and the torso–thigh one,
 //! which crude boxes would make jam in a deep squat (Wolfgang's torso box stopped its hip at
-//! −95° of the −158° the real hip flexes). Filtering uses one collision-group bit per body (at most 31 bodies).
-//!
-//! Ground: a flat box whose top is z = 0, or, if `terrain_amplitude_m > 0`, a 4 m × 4 m height
-//! field with 5 cm cells whose vertex heights are uniform in `[0, amplitude]`, one value per
-//! 2 × 2 vertex block, centred on the origin up to a seeded offset within one block, so that
-//! the block pattern under the robot differs from seed to seed, with the box as a floor
-//! [`FLOOR_BELOW_TERRAIN_M`] below it.
+//! −95° of the −158° the real hip flexes). Filtering uses one collision-group bit per body (at
+//! most [`MAX_BODIES`]).
 
-use nalgebra::{Isometry3, Matrix3, Quaternion, Translation3, UnitQuaternion, Vector3};
+use nalgebra::{Isometry3, Vector3};
 use rapier3d::math::{Pose, Rotation, Vector};
-use rapier3d::parry::query::intersection_test;
-use rapier3d::parry::shape::{HeightFieldFlags, SharedShape};
-use rapier3d::parry::utils::Array2;
 use rapier3d::prelude::{
     ColliderBuilder, ColliderHandle, GenericJointBuilder, Group, InteractionGroups,
     InteractionTestMode, JointAxesMask, JointAxis, MassProperties, MultibodyIndex,
     MultibodyJointHandle, PhysicsWorld, RigidBodyBuilder, RigidBodyHandle,
 };
 
+use super::body_plan::{Frame, may_collide, overlap_at_zero, plan};
+use super::convert::{pose_f32, pose_f64, rot_f32, vec_f32, vec_f64};
+use super::ground::insert_ground;
 use super::imu::{Imu, ImuReading};
 use super::servo::{Servo, ServoCommand};
-use super::{SimError, SplitMix64, WorldOptions};
+use super::{SimError, WorldOptions};
 use crate::joints::{JointArray, Role};
 use crate::model::RobotModel;
 
 /// Standard gravity, m/s².
 pub const GRAVITY_M_S2: f64 = 9.81;
-/// Cell size of the random terrain, m.
-pub const TERRAIN_CELL_M: f64 = 0.05;
-/// Side of a block of the random terrain (2 × 2 vertices share one height), m.
-pub const TERRAIN_BLOCK_M: f64 = 2.0 * TERRAIN_CELL_M;
-/// Side of the random terrain, m.
-pub const TERRAIN_SIZE_M: f64 = 4.0;
-/// With terrain, the flat box's top lies this far below z = 0 (the terrain's lowest height):
-/// at z = 0 it touched every body that rested on a low block a second time, and each contact
-/// costs the solver one LU solve per direction (Wolfgang lying on 1 cm terrain: 77 solver
-/// contacts, 24 of them with the box). It still catches a body that leaves the height field, m.
-pub const FLOOR_BELOW_TERRAIN_M: f64 = 0.02;
 /// Largest number of bodies (one collision-group bit each, one bit for the ground).
 pub const MAX_BODIES: usize = 31;
 
@@ -143,14 +125,6 @@ struct Body {
     parent: Option<usize>,
 }
 
-/// A URDF link: the body it belongs to and its frame in that body.
-#[derive(Debug, Clone)]
-struct Frame {
-    name: String,
-    body: usize,
-    offset: Isometry3<f64>,
-}
-
 /// The multibody joint of one role.
 #[derive(Debug, Clone, Copy)]
 struct JointSlot {
@@ -197,401 +171,10 @@ impl core::fmt::Debug for SimWorld {
     }
 }
 
-/// Mass properties in a body frame, f64.
-#[derive(Debug, Clone, Copy)]
-struct Inertial {
-    mass: f64,
-    com: Vector3<f64>,
-    inertia: Matrix3<f64>,
-}
-
-impl Inertial {
-    const ZERO: Inertial = Inertial {
-        mass: 0.0,
-        com: Vector3::new(0.0, 0.0, 0.0),
-        inertia: Matrix3::new(0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0),
-    };
-
-    /// `self + other`, both about their own CoM in the same frame; result about the joint CoM.
-    fn add(&self, other: &Inertial) -> Inertial {
-        let mass = self.mass + other.mass;
-        if mass <= 0.0 {
-            return Inertial::ZERO;
-        }
-        let com = (self.com * self.mass + other.com * other.mass) / mass;
-        let shift = |i: &Inertial| {
-            let d = i.com - com;
-            i.inertia + (Matrix3::identity() * d.dot(&d) - d * d.transpose()) * i.mass
-        };
-        Inertial {
-            mass,
-            com,
-            inertia: shift(self) + shift(other),
-        }
-    }
-}
-
-fn iso(p: &urdf_rs::Pose) -> Isometry3<f64> {
-    Isometry3::from_parts(
-        Translation3::new(p.xyz[0], p.xyz[1], p.xyz[2]),
-        UnitQuaternion::from_euler_angles(p.rpy[0], p.rpy[1], p.rpy[2]),
-    )
-}
-
-fn vec_f32(v: &Vector3<f64>) -> Vector {
-    Vector::new(v.x as f32, v.y as f32, v.z as f32)
-}
-
-fn vec_f64(v: Vector) -> Vector3<f64> {
-    Vector3::new(f64::from(v.x), f64::from(v.y), f64::from(v.z))
-}
-
-fn rot_f32(q: &UnitQuaternion<f64>) -> Rotation {
-    Rotation::from_xyzw(q.i as f32, q.j as f32, q.k as f32, q.w as f32).normalize()
-}
-
-fn rot_f64(q: Rotation) -> UnitQuaternion<f64> {
-    UnitQuaternion::new_normalize(Quaternion::new(
-        f64::from(q.w),
-        f64::from(q.x),
-        f64::from(q.y),
-        f64::from(q.z),
-    ))
-}
-
-fn pose_f32(i: &Isometry3<f64>) -> Pose {
-    Pose::from_parts(vec_f32(&i.translation.vector), rot_f32(&i.rotation))
-}
-
-fn pose_f64(p: &Pose) -> Isometry3<f64> {
-    Isometry3::from_parts(
-        Translation3::from(vec_f64(p.translation)),
-        rot_f64(p.rotation),
-    )
-}
-
 /// Link names of `robot.toml`'s `[frames]`, in [`FrameName`] order.
 fn frame_links(model: &RobotModel) -> [String; 6] {
     let f = &model.frames;
     [&f.l_sole, &f.r_sole, &f.l_hand, &f.r_hand, &f.head, &f.imu].map(String::clone)
-}
-
-/// A primitive collision shape and its pose in the link frame.
-fn shape_of(
-    geometry: &urdf_rs::Geometry,
-    robot: &str,
-    link: &str,
-) -> Result<(SharedShape, Isometry3<f64>), SimError> {
-    // parry's cylinders are along y, URDF's along z.
-    let z_from_y = Isometry3::rotation(Vector3::x() * core::f64::consts::FRAC_PI_2);
-    let positive = |v: f64| v.is_finite() && v > 0.0;
-    let bad = || SimError::Urdf {
-        robot: robot.to_string(),
-        what: format!("link `{link}`: collision geometry with a non-positive size"),
-    };
-    match geometry {
-        urdf_rs::Geometry::Box { size } => {
-            if !size.iter().all(|&s| positive(s)) {
-                return Err(bad());
-            }
-            Ok((
-                SharedShape::cuboid(
-                    (size[0] * 0.5) as f32,
-                    (size[1] * 0.5) as f32,
-                    (size[2] * 0.5) as f32,
-                ),
-                Isometry3::identity(),
-            ))
-        }
-        urdf_rs::Geometry::Cylinder { radius, length } => {
-            if !positive(*radius) || !positive(*length) {
-                return Err(bad());
-            }
-            Ok((
-                SharedShape::cylinder((length * 0.5) as f32, *radius as f32),
-                z_from_y,
-            ))
-        }
-        urdf_rs::Geometry::Capsule { radius, length } => {
-            if !positive(*radius) || !positive(*length) {
-                return Err(bad());
-            }
-            Ok((
-                SharedShape::capsule_z((length * 0.5) as f32, *radius as f32),
-                Isometry3::identity(),
-            ))
-        }
-        urdf_rs::Geometry::Sphere { radius } => {
-            if !positive(*radius) {
-                return Err(bad());
-            }
-            Ok((SharedShape::ball(*radius as f32), Isometry3::identity()))
-        }
-        urdf_rs::Geometry::Mesh { filename, .. } => Err(SimError::Urdf {
-            robot: robot.to_string(),
-            what: format!("link `{link}`: mesh collision `{filename}` (only primitives)"),
-        }),
-    }
-}
-
-/// The tree of bodies built from the URDF, before rapier sees it.
-struct Plan {
-    /// Per body: name, parent body, joint frame in the parent body, axis, limits, URDF joint.
-    bodies: Vec<PlannedBody>,
-    frames: Vec<Frame>,
-}
-
-struct PlannedBody {
-    name: String,
-    parent: Option<usize>,
-    joint_in_parent: Isometry3<f64>,
-    axis: Vector3<f64>,
-    limits: Option<(f64, f64)>,
-    joint_name: String,
-    inertial: Inertial,
-    shapes: Vec<(SharedShape, Isometry3<f64>)>,
-    world_at_zero: Isometry3<f64>,
-    limb: usize,
-    depth: usize,
-}
-
-/// A link still to visit: name, (owning body, offset in it) of its parent, joint index.
-type Pending = (String, Option<(usize, Isometry3<f64>)>, Option<usize>);
-
-fn plan(model: &RobotModel, mass_scale: f64) -> Result<Plan, SimError> {
-    let urdf = &model.urdf;
-    let robot = model.name.as_str();
-    let err = |what: String| SimError::Urdf {
-        robot: robot.to_string(),
-        what,
-    };
-    let link_index = |name: &str| urdf.links.iter().position(|l| l.name == name);
-    let roots: Vec<&urdf_rs::Link> = urdf
-        .links
-        .iter()
-        .filter(|l| !urdf.joints.iter().any(|j| j.child.link == l.name))
-        .collect();
-    let [root] = roots.as_slice() else {
-        return Err(err(format!(
-            "expected exactly one root link, found {}",
-            roots.len()
-        )));
-    };
-
-    let mut bodies: Vec<PlannedBody> = Vec::new();
-    let mut frames: Vec<Frame> = Vec::new();
-    // Depth-first, children in URDF joint order: (link, owning body, offset in that body).
-    let mut stack: Vec<Pending> = vec![(root.name.clone(), None, None)];
-    while let Some((link_name, owner, via_joint)) = stack.pop() {
-        let Some(li) = link_index(&link_name) else {
-            return Err(err(format!(
-                "joint child link `{link_name}` does not exist"
-            )));
-        };
-        let Some(link) = urdf.links.get(li) else {
-            return Err(err(format!("link `{link_name}` missing")));
-        };
-        let (body, offset) = match (owner, via_joint.and_then(|j| urdf.joints.get(j))) {
-            (Some((b, off)), Some(j)) if matches!(j.joint_type, urdf_rs::JointType::Fixed) => {
-                (b, off * iso(&j.origin))
-            }
-            (Some((b, off)), Some(j)) => {
-                let limits = match j.joint_type {
-                    urdf_rs::JointType::Revolute => {
-                        if j.limit.lower.partial_cmp(&j.limit.upper)
-                            == Some(core::cmp::Ordering::Greater)
-                            || j.limit.lower.is_nan()
-                            || j.limit.upper.is_nan()
-                        {
-                            return Err(err(format!("joint `{}`: lower > upper", j.name)));
-                        }
-                        Some((j.limit.lower, j.limit.upper))
-                    }
-                    urdf_rs::JointType::Continuous => None,
-                    _ => {
-                        return Err(err(format!(
-                            "joint `{}`: type {:?} is not supported (revolute, continuous, fixed)",
-                            j.name, j.joint_type
-                        )));
-                    }
-                };
-                if link.inertial.mass.value <= 0.0 {
-                    return Err(err(format!(
-                        "link `{}` moves (joint `{}`) but has no mass",
-                        link.name, j.name
-                    )));
-                }
-                let a = Vector3::new(j.axis.xyz[0], j.axis.xyz[1], j.axis.xyz[2]);
-                if a.norm().is_nan() || a.norm() <= 1e-9 {
-                    return Err(err(format!("joint `{}`: zero axis", j.name)));
-                }
-                let joint_in_parent = off * iso(&j.origin);
-                let Some(parent) = bodies.get(b) else {
-                    return Err(err(format!("link `{}`: parent body missing", link.name)));
-                };
-                let world_at_zero = parent.world_at_zero * joint_in_parent;
-                let depth = parent.depth + 1;
-                let limb = if parent.parent.is_none() {
-                    bodies.len()
-                } else {
-                    parent.limb
-                };
-                bodies.push(PlannedBody {
-                    name: link.name.clone(),
-                    parent: Some(b),
-                    joint_in_parent,
-                    axis: a.normalize(),
-                    limits,
-                    joint_name: j.name.clone(),
-                    inertial: Inertial::ZERO,
-                    shapes: Vec::new(),
-                    world_at_zero,
-                    limb,
-                    depth,
-                });
-                (bodies.len() - 1, Isometry3::identity())
-            }
-            _ => {
-                if link.inertial.mass.value <= 0.0 {
-                    return Err(err(format!("root link `{}` has no mass", link.name)));
-                }
-                bodies.push(PlannedBody {
-                    name: link.name.clone(),
-                    parent: None,
-                    joint_in_parent: Isometry3::identity(),
-                    axis: Vector3::x(),
-                    limits: None,
-                    joint_name: String::new(),
-                    inertial: Inertial::ZERO,
-                    shapes: Vec::new(),
-                    world_at_zero: Isometry3::identity(),
-                    limb: 0,
-                    depth: 0,
-                });
-                (0, Isometry3::identity())
-            }
-        };
-        if bodies.len() > MAX_BODIES {
-            return Err(err(format!(
-                "more than {MAX_BODIES} moving links are not supported"
-            )));
-        }
-        frames.push(Frame {
-            name: link.name.clone(),
-            body,
-            offset,
-        });
-        let Some(pb) = bodies.get_mut(body) else {
-            return Err(err(format!("link `{}`: body missing", link.name)));
-        };
-        // Mass, in the body frame.
-        let m = link.inertial.mass.value;
-        if m > 0.0 {
-            let i = &link.inertial.inertia;
-            let local = Matrix3::new(
-                i.ixx, i.ixy, i.ixz, i.ixy, i.iyy, i.iyz, i.ixz, i.iyz, i.izz,
-            );
-            let at = offset * iso(&link.inertial.origin);
-            let r = at.rotation.to_rotation_matrix();
-            let own = Inertial {
-                mass: m * mass_scale,
-                com: at.translation.vector,
-                inertia: r.matrix() * local * r.matrix().transpose() * mass_scale,
-            };
-            pb.inertial = pb.inertial.add(&own);
-        }
-        for c in &link.collision {
-            let (shape, fix) = shape_of(&c.geometry, robot, &link.name)?;
-            pb.shapes.push((shape, offset * iso(&c.origin) * fix));
-        }
-        // Children, pushed in reverse so that they pop in URDF order.
-        let offset_here = offset;
-        for (ji, j) in urdf.joints.iter().enumerate().rev() {
-            if j.parent.link == link.name {
-                stack.push((j.child.link.clone(), Some((body, offset_here)), Some(ji)));
-            }
-        }
-    }
-    if frames.len() != urdf.links.len() {
-        return Err(err(format!(
-            "{} of {} links are not connected to the root `{}`",
-            urdf.links.len() - frames.len(),
-            urdf.links.len(),
-            root.name
-        )));
-    }
-    Ok(Plan { bodies, frames })
-}
-
-/// Whether bodies `a` and `b` may collide (before the overlap check).
-fn may_collide(bodies: &[PlannedBody], a: usize, b: usize) -> bool {
-    let (Some(pa), Some(pb)) = (bodies.get(a), bodies.get(b)) else {
-        return false;
-    };
-    // Different limbs (the root is limb 0 and alone in it).
-    if pa.limb == pb.limb {
-        return false;
-    }
-    // Tree distance ≥ 4.
-    let (mut x, mut y) = (a, b);
-    let (mut dx, mut dy) = (pa.depth, pb.depth);
-    let mut dist = 0;
-    while x != y {
-        if dx >= dy {
-            x = bodies.get(x).and_then(|p| p.parent).unwrap_or(0);
-            dx = dx.saturating_sub(1);
-        } else {
-            y = bodies.get(y).and_then(|p| p.parent).unwrap_or(0);
-            dy = dy.saturating_sub(1);
-        }
-        dist += 1;
-    }
-    dist >= 4
-}
-
-/// The random terrain of `seed`: vertex heights (row = local x, column = local z, which the
-/// collider turns into world y), m, uniform in `[0, amplitude_m]` with one value per 2 × 2
-/// vertex block, and the height field's offset from the origin in world x and y, m, uniform
-/// within one block.
-///
-/// Without the offset every seed laid the same plateau/slope pattern under the robot, and it is
-/// not symmetric about the origin (a block's plateau lies on one side of a vertex line, its slope
-/// on the other): Darwin's falls to the right and to the left met systematically different
-/// ground: with mirror-image motions they stood up in 32 and 49 of 50 seeds (42 and 40 with the
-/// offset).
-fn terrain(seed: u64, amplitude_m: f64) -> (Array2<f32>, (f64, f64)) {
-    let cells = (TERRAIN_SIZE_M / TERRAIN_CELL_M).round() as usize;
-    let blocks = cells / 2 + 1;
-    let mut rng = SplitMix64::stream(seed, 0x007E_55A1);
-    let block_heights: Vec<f32> = (0..blocks * blocks)
-        .map(|_| (rng.uniform() * amplitude_m) as f32)
-        .collect();
-    let heights = Array2::from_fn(cells + 1, cells + 1, |i, j| {
-        block_heights
-            .get((i / 2) * blocks + j / 2)
-            .copied()
-            .unwrap_or(0.0)
-    });
-    let offset_m = (
-        rng.uniform() * TERRAIN_BLOCK_M,
-        rng.uniform() * TERRAIN_BLOCK_M,
-    );
-    (heights, offset_m)
-}
-
-fn overlap_at_zero(bodies: &[PlannedBody], a: usize, b: usize) -> bool {
-    let (Some(pa), Some(pb)) = (bodies.get(a), bodies.get(b)) else {
-        return true;
-    };
-    pa.shapes.iter().any(|(sa, la)| {
-        pb.shapes.iter().any(|(sb, lb)| {
-            let wa = pose_f32(&(pa.world_at_zero * la));
-            let wb = pose_f32(&(pb.world_at_zero * lb));
-            intersection_test(&wa, sa.as_ref(), &wb, sb.as_ref())
-                .map(|r| r.intersecting)
-                .unwrap_or(true)
-        })
-    })
 }
 
 impl SimWorld {
@@ -812,44 +395,12 @@ impl SimWorld {
         };
         let sole_mask = (1u32 << body_of(FrameName::LSole)) | (1u32 << body_of(FrameName::RSole));
 
-        // Ground: a flat box (top z = 0), or with terrain the height field and the box
-        // [`FLOOR_BELOW_TERRAIN_M`] below it.
         let ground_groups = InteractionGroups::new(
             Group::from(GROUND_BIT),
             Group::from(!GROUND_BIT),
             InteractionTestMode::And,
         );
-        let flat_top_m = if opts.terrain_amplitude_m > 0.0 {
-            -FLOOR_BELOW_TERRAIN_M
-        } else {
-            0.0
-        };
-        let flat = ColliderBuilder::cuboid(50.0, 50.0, 0.5)
-            .translation(Vector::new(0.0, 0.0, (flat_top_m - 0.5) as f32))
-            .friction(friction)
-            .restitution(0.0)
-            .collision_groups(ground_groups)
-            .user_data(GROUND_TAG)
-            .build();
-        physics.colliders.insert(flat);
-        if opts.terrain_amplitude_m > 0.0 {
-            let (heights, (dx, dy)) = terrain(opts.seed, opts.terrain_amplitude_m);
-            let size = TERRAIN_SIZE_M as f32;
-            let terrain = ColliderBuilder::heightfield_with_flags(
-                heights,
-                Vector::new(size, 1.0, size),
-                HeightFieldFlags::FIX_INTERNAL_EDGES,
-            )
-            // The height field's up axis is its local y: turn it to world z.
-            .rotation(Vector::new(core::f32::consts::FRAC_PI_2, 0.0, 0.0))
-            .translation(Vector::new(dx as f32, dy as f32, 0.0))
-            .friction(friction)
-            .restitution(0.0)
-            .collision_groups(ground_groups)
-            .user_data(GROUND_TAG)
-            .build();
-            physics.colliders.insert(terrain);
-        }
+        insert_ground(&mut physics.colliders, opts, ground_groups, GROUND_TAG);
 
         let latency = opts.command_latency_ticks as usize + 1;
         let imu = Imu::new(&opts.imu, opts.seed, ImuReading::level());
@@ -1283,6 +834,7 @@ mod tests {
     use crate::engine::Engine;
     use crate::motion::MotionConfig;
     use crate::orientation::FusedAngles;
+    use nalgebra::{Translation3, UnitQuaternion};
 
     const ROBOTS: [&str; 3] = ["wolfgang", "darwin", "sigmaban"];
 
@@ -1646,30 +1198,6 @@ mod tests {
             ..WorldOptions::default()
         };
         assert!(SimWorld::new(&s.model, &bad).is_err());
-    }
-
-    /// The block pattern under the robot changes with the seed: over 400 seeds the offsets fill
-    /// the block evenly in x and in y (each quarter gets 15–35 % of them).
-    #[test]
-    fn the_terrain_block_pattern_moves_with_the_seed() {
-        let block_m = TERRAIN_BLOCK_M;
-        let mut per_quarter = [[0u32; 4]; 2];
-        for seed in 0..400 {
-            let (_, (dx, dy)) = terrain(seed, 0.01);
-            for (axis, offset_m) in [dx, dy].into_iter().enumerate() {
-                assert!(
-                    (0.0..block_m).contains(&offset_m),
-                    "seed {seed}: offset {offset_m} m"
-                );
-                per_quarter[axis][(offset_m / block_m * 4.0) as usize] += 1;
-            }
-        }
-        for counts in per_quarter {
-            assert!(
-                counts.iter().all(|&n| (60..=140).contains(&n)),
-                "{counts:?}"
-            );
-        }
     }
 
     #[test]
