@@ -505,7 +505,7 @@ impl Engine {
                 self.plan_start_ns = input.t_ns;
                 self.plan_time_scale = self.time_scale;
                 if matches!(motion, Motion::SideLeft | Motion::SideRight) {
-                    self.out.side_rolls += 1;
+                    self.out.side_rolls = self.out.side_rolls.saturating_add(1);
                 }
                 let state = if motion == Motion::Descend {
                     State::SittingDown

@@ -37,7 +37,7 @@ pub(super) struct Inertial {
 }
 
 impl Inertial {
-    pub(super) const ZERO: Inertial = Inertial {
+    const ZERO: Inertial = Inertial {
         mass: 0.0,
         com: Vector3::new(0.0, 0.0, 0.0),
         inertia: Matrix3::new(0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0),
@@ -144,8 +144,8 @@ pub(super) struct PlannedBody {
     pub(super) inertial: Inertial,
     pub(super) shapes: Vec<(SharedShape, Isometry3<f64>)>,
     pub(super) world_at_zero: Isometry3<f64>,
-    pub(super) limb: usize,
-    pub(super) depth: usize,
+    limb: usize,
+    depth: usize,
 }
 
 /// A link still to visit: name, (owning body, offset in it) of its parent, joint index.
