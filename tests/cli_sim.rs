@@ -160,6 +160,8 @@ fn sim_json_has_the_required_keys_and_writes_plot_and_csv() {
     assert_eq!(v["fall"], "front");
     assert_eq!(v["seed"], 2);
     assert!((v["terrain_cm"].as_f64().unwrap() - 0.5).abs() < 1e-9);
+    // A front fall has no roll off a side.
+    assert_eq!(v["side_rolls"], 0, "{v}");
 
     let image = std::fs::read(&png).unwrap();
     assert!(image.starts_with(b"\x89PNG\r\n\x1a\n"), "not a PNG");
