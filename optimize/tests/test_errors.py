@@ -21,6 +21,7 @@ def err(p) -> str:
     (["--robot", "wolfgang", "--fall", "front", "--sampler", "gp"], "invalid choice: 'gp'"),
     (["--robot", "wolfgang", "--fall", "front", "--workers", "0"], "--workers must be >= 1"),
     (["--robot", "wolfgang", "--fall", "front", "--terrain-cm", "9"], "--terrain-cm must be 0 to 5"),
+    (["--robot", "wolfgang", "--fall", "front", "--validate", "-1"], "--validate must be 0 to 10000"),
 ])
 def test_bad_arguments(tmp_path, args, expect):
     p = run_cli([*args, "--storage", str(tmp_path / "j.log")], tmp_path, check=False)

@@ -17,6 +17,7 @@ import optuna
 from . import plots, scoring
 from .study import MULTI, SAMPLERS, STAGES, Config, Runner, create_study, make_storage, search_space
 from .upright import FALLS, UsageError, edited_motions, motions_path, read_params, robot_dir, upright_bin
+from .validate import HELD_OUT_SEED_OFFSET, validate
 
 
 def default_workers() -> int:
@@ -82,6 +83,12 @@ def parser() -> argparse.ArgumentParser:
     p.add_argument("--study", default=None,
                    help="study name; an existing study is resumed or joined (several processes or "
                         "machines can share one). Default: ROBOT-FALL-STAGE-SAMPLER-OBJECTIVES")
+    p.add_argument("--validate", type=int, default=0, metavar="N",
+                   help="after the study, run the best trial once on each of N held-out seeds (seeds no "
+                        "trial used) and report how many stood and their median time (default 0: no check)")
+    p.add_argument("--validate-seed-base", type=int, default=None, metavar="SEED",
+                   help=f"first held-out seed (default --seed-base + {HELD_OUT_SEED_OFFSET:.0e}), e.g. 0 to "
+                        "compare with the README's figures on seeds 0-N")
     p.add_argument("--write", action="store_true", help="write the best parameter set into motions.toml, print the diff")
     p.add_argument("--motions-file", type=Path, default=None, help="motions.toml to --write (default the robot's)")
     p.add_argument("--plots", type=Path, default=None, metavar="DIR", help="write history (and Pareto front) PNGs here")
@@ -102,6 +109,10 @@ def check(args) -> None:
         raise UsageError(f"--terrain-cm must be 0 to 5 cm, got {args.terrain_cm}")
     if args.speed_factor < 0:
         raise UsageError(f"--speed-factor must be >= 0, got {args.speed_factor}")
+    if not 0 <= args.validate <= 10000:
+        raise UsageError(f"--validate must be 0 to 10000 seeds, got {args.validate}")
+    if args.validate_seed_base is not None and args.validate_seed_base < 0:
+        raise UsageError(f"--validate-seed-base must be >= 0, got {args.validate_seed_base}")
     if args.retries < 0:
         raise UsageError(f"--retries must be >= 0, got {args.retries}")
     if args.cmaes_sigma is not None and not 0 < args.cmaes_sigma <= 1:
@@ -194,6 +205,15 @@ def run(argv: list[str] | None = None) -> dict:
     if best:
         print(f"best trial {best['number']}: success rate {best['success_rate']:.2f}, "
               f"time to stand {best['time_to_stand_s']:.2f} s")
+    if args.validate and best:
+        first = args.seed_base + HELD_OUT_SEED_OFFSET if args.validate_seed_base is None else args.validate_seed_base
+        v = validate(cfg, {**fixed, **best["params"]}, list(range(first, first + args.validate)))
+        out["validation"] = v
+        median = v["median_time_to_stand_s"]
+        failures = ", ".join(f"{r} {n}" for r, n in v["failures"].items()) or "none"
+        print(f"best trial {best['number']} on held-out seeds {v['seeds'][0]}-{v['seeds'][1]} (single attempts): "
+              f"{v['stood']}/{v['runs']} stood, median {'%.2f s' % median if median is not None else '-'}; "
+              f"failures: {failures}")
     if args.plots:
         written = plots.history(study, args.plots / f"{name}-history.png", args.objectives)
         if args.sampler in MULTI and len(study.directions) > 1:

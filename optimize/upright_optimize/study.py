@@ -192,6 +192,23 @@ def create_study(cfg: Config, storage, name: str, searched: list[Param]):
     return study
 
 
+def eval_request(cfg: Config, request_id, values: dict[str, float], seeds: list[int]) -> dict:
+    """The `upright eval` request for parameter set `values` on `seeds`, with `cfg`'s options."""
+    return {"id": request_id, "robot": robot_arg(cfg.robot), "fall": cfg.fall, "params": values,
+            "seeds": seeds, "terrain_cm": cfg.terrain_cm, "randomize": cfg.randomize,
+            "early_termination": cfg.early_termination,
+            # One attempt per repetition, as in the paper: a motion that stands up only after
+            # the engine started it again would otherwise score as a success.
+            "replans": 0}
+
+
+def worker_timeout_s(cfg: Config, req: dict) -> float:
+    """Seconds before a worker silent on `req` is killed."""
+    if cfg.worker_timeout_s:
+        return cfg.worker_timeout_s
+    return 60.0 + 60.0 * len(req.get("seeds", [0]))
+
+
 class Runner:
     """Runs `cfg.trials` trials of one study on a pool of workers (ask/tell)."""
 
@@ -207,9 +224,7 @@ class Runner:
         return list(range(base, base + r))
 
     def timeout(self, req: dict) -> float:
-        if self.cfg.worker_timeout_s:
-            return self.cfg.worker_timeout_s
-        return 60.0 + 60.0 * len(req.get("seeds", [0]))
+        return worker_timeout_s(self.cfg, req)
 
     @property
     def guarded(self) -> bool:
@@ -249,12 +264,7 @@ class Runner:
 
     def job(self, trial) -> Job:
         values = {**self.cfg.fixed, **trial.params}
-        req = {"id": trial.number, "robot": robot_arg(self.cfg.robot), "fall": self.cfg.fall,
-               "params": values, "seeds": self.seeds(trial.number), "terrain_cm": self.cfg.terrain_cm,
-               "randomize": self.cfg.randomize, "early_termination": self.cfg.early_termination,
-               # One attempt per repetition, as in the paper: a motion that stands up only after
-               # the engine started it again would otherwise score as a success.
-               "replans": 0}
+        req = eval_request(self.cfg, trial.number, values, self.seeds(trial.number))
         return Job(key=trial, request=req, prepare=lambda j: self.speed_guard(j, values))
 
     def tell(self, trial, ans: dict, extra: dict | None = None) -> str:
