@@ -19,5 +19,20 @@ def test_quick_experiment_writes_table_and_plots(tmp_path):
         assert not optuna.load_study(study_name=s.study_name, storage=storage).trials[0].system_attrs.get(
             "fixed_params"), s.study_name
     assert (out / "history-wolfgang-front-motpe-STH.png").stat().st_size > 1000
+    assert all(r["held_out"] == [None] for r in res["rows"])  # no --validate: no check
     # Rerunning resumes the finished studies instead of adding trials.
     assert experiment.main(["--quick", "--out", str(out), "--workers", "2", "--speed-guard", "reject"]) == 0
+
+
+def test_each_runs_best_trial_is_checked_on_held_out_seeds(tmp_path):
+    out = tmp_path / "exp"
+    # Wolfgang's back: 4 trials from scratch rarely stand up, so the best trial is mostly a
+    # failure; whatever it is, its 3 held-out runs are counted and reported per run.
+    assert experiment.main(["--quick", "--out", str(out), "--workers", "2", "--speed-guard", "off",
+                            "--falls", "back", "--samplers", "random", "--validate", "3"]) == 0
+    (row,) = json.loads((out / "results.json").read_text())["rows"]
+    (held,) = row["held_out"]
+    assert held["runs"] == 3 and held["seeds"] == [10**9, 10**9 + 2], held
+    assert held["stood"] + sum(held["failures"].values()) == 3, held
+    table = (out / "table.md").read_text()
+    assert "best trial on held-out seeds" in table and f"{held['stood']}/3" in table

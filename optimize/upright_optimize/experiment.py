@@ -30,6 +30,7 @@ from . import plots, scoring  # noqa: E402
 from .cli import default_workers  # noqa: E402
 from .study import Config, Runner, create_study, make_storage, search_space  # noqa: E402
 from .upright import UsageError, read_params, robot_dir, upright_bin  # noqa: E402
+from .validate import HELD_OUT_SEED_OFFSET, validate  # noqa: E402
 
 FULL = {"robots": "wolfgang", "falls": "front,back", "samplers": "motpe,tpe,cmaes,random",
         "objectives": "ST,STH,STP,STPH", "runs": 5, "trials": 500, "repetitions": 3, "terrain_cm": 1.0}
@@ -53,6 +54,9 @@ def parser() -> argparse.ArgumentParser:
     p.add_argument("--speed-guard", default="fail", choices=("fail", "reject", "off"))
     p.add_argument("--max-self-collision-ticks", type=int, default=0)
     p.add_argument("--no-early-termination", action="store_true", help="run hopeless attempts to the end")
+    p.add_argument("--validate", type=int, default=0, metavar="N",
+                   help="run each run's best trial once on N held-out seeds and add how many stood to the "
+                        "table (default 0: no check)")
     p.add_argument("--out", type=Path, default=Path("experiment-results"), help="output directory")
     p.add_argument("--storage", default=None, help="storage (default OUT/studies.journal)")
     p.add_argument("--upright-bin", default=None)
@@ -77,6 +81,8 @@ def run(argv: list[str] | None = None) -> dict:
     samplers, objective_sets = get("samplers").split(","), [scoring.parse_objectives(o) for o in get("objectives").split(",")]
     runs, trials, reps = get("runs"), get("trials"), get("repetitions")
     terrain = get("terrain_cm")
+    if not 0 <= a.validate <= 10000:
+        raise UsageError(f"--validate must be 0 to 10000 seeds, got {a.validate}")
     binary = upright_bin(a.upright_bin)
     a.out.mkdir(parents=True, exist_ok=True)
     storage = make_storage(a.storage or str(a.out / "studies.journal"))
@@ -88,7 +94,7 @@ def run(argv: list[str] | None = None) -> dict:
             searched, _ = search_space(read_params(binary, robot, fall), "trajectory")
             for sampler in samplers:
                 for objs in objective_sets:
-                    studies = []
+                    studies, held_out = [], []
                     for r in range(runs):
                         name = f"exp-{robot}-{fall}-{sampler}-{objs}-run{r}"
                         cfg = Config(binary=binary, robot=robot, fall=fall, sampler=sampler, objectives=objs,
@@ -109,7 +115,8 @@ def run(argv: list[str] | None = None) -> dict:
                         print(f"{name}: {trials} trials, TTS {scoring.tts(study.trials)}, best time "
                               f"{scoring.best_time(study.trials)} ({dt:.0f} s)", file=sys.stderr, flush=True)
                         studies.append(study)
-                    rows.append(summarize(robot, fall, sampler, objs, studies))
+                        held_out.append(check_best(cfg, study, a.validate))
+                    rows.append(summarize(robot, fall, sampler, objs, studies, held_out))
                     plot_runs(studies, a.out / f"history-{robot}-{fall}-{sampler}-{objs}.png", objs)
     wall = time.monotonic() - t_start
     write_table(rows, a.out, wall, {"runs": runs, "trials": trials, "repetitions": reps, "terrain_cm": terrain,
@@ -117,7 +124,16 @@ def run(argv: list[str] | None = None) -> dict:
     return {"rows": rows, "wall_time_s": wall}
 
 
-def summarize(robot, fall, sampler, objs, studies) -> dict:
+def check_best(cfg: Config, study, n: int) -> dict | None:
+    """The run's best trial on `n` held-out seeds (from the run's seed base + 10**9), or None."""
+    best = scoring.best_trial(study.trials)
+    if not n or best is None:
+        return None
+    first = cfg.seed_base + HELD_OUT_SEED_OFFSET
+    return {"trial": best.number, **validate(cfg, best.params, list(range(first, first + n)))}
+
+
+def summarize(robot, fall, sampler, objs, studies, held_out) -> dict:
     ttss = [scoring.tts(s.trials) for s in studies]
     times = [scoring.best_time(s.trials) for s in studies]
     found = [x for x in ttss if x is not None]
@@ -125,7 +141,7 @@ def summarize(robot, fall, sampler, objs, studies) -> dict:
     return {"robot": robot, "fall": fall, "sampler": sampler, "objectives": objs, "runs": len(studies),
             "runs_with_success": len(found), "mean_tts": statistics.mean(found) if found else None,
             "runs_all_standing": len(timed), "mean_best_time_s": statistics.mean(timed) if timed else None,
-            "tts": ttss, "best_time_s": times, "paper": PAPER.get(robot, {}).get(fall) if (sampler, objs) == ("motpe", "STH") else None}
+            "tts": ttss, "best_time_s": times, "held_out": held_out, "paper": PAPER.get(robot, {}).get(fall) if (sampler, objs) == ("motpe", "STH") else None}
 
 
 def plot_runs(studies, path: Path, objs: str) -> None:
@@ -146,16 +162,20 @@ def _f(x, fmt):
 
 
 def write_table(rows, out: Path, wall: float, size: dict) -> None:
+    checked = any(h for r in rows for h in r["held_out"])
     lines = [f"Runs {size['runs']} x {size['trials']} trials x {size['repetitions']} repetitions, terrain "
              f"{size['terrain_cm']} cm, {size['workers']} workers, early termination "
              f"{'on' if size['early_termination'] else 'off'}; wall time {wall / 60:.1f} min.", "",
-             "| robot | fall | sampler | objectives | mean TTS (runs with a success) | mean best time s (runs all standing) | paper TTS / time |",
-             "|---|---|---|---|---|---|---|"]
+             "| robot | fall | sampler | objectives | mean TTS (runs with a success) | mean best time s (runs all standing) | "
+             + ("best trial on held-out seeds, stood per run | " if checked else "") + "paper TTS / time |",
+             "|---|---|---|---|---|---|" + ("---|" if checked else "") + "---|"]
     for r in rows:
         paper = "-" if not r["paper"] else f"{r['paper'][0]} / {r['paper'][1]} s"
+        held = ", ".join("-" if h is None else f"{h['stood']}/{h['runs']}" for h in r["held_out"])
         lines.append(f"| {r['robot']} | {r['fall']} | {r['sampler']} | {r['objectives']} | "
                      f"{_f(r['mean_tts'], '%.1f')} ({r['runs_with_success']}/{r['runs']}) | "
-                     f"{_f(r['mean_best_time_s'], '%.2f')} ({r['runs_all_standing']}/{r['runs']}) | {paper} |")
+                     f"{_f(r['mean_best_time_s'], '%.2f')} ({r['runs_all_standing']}/{r['runs']}) | "
+                     + (f"{held} | " if checked else "") + f"{paper} |")
     text = "\n".join(lines) + "\n"
     (out / "table.md").write_text(text)
     (out / "results.json").write_text(json.dumps({"size": size, "wall_time_s": wall, "rows": rows}, indent=2))
