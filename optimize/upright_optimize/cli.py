@@ -17,7 +17,7 @@ import optuna
 from . import plots, scoring
 from .study import MULTI, SAMPLERS, STAGES, Config, Runner, create_study, make_storage, search_space
 from .upright import FALLS, UsageError, edited_motions, motions_path, read_params, robot_dir, upright_bin
-from .validate import HELD_OUT_SEED_OFFSET, validate
+from .validate import HELD_OUT_SEED_OFFSET, check_seed_count, validate
 
 
 def default_workers() -> int:
@@ -109,8 +109,7 @@ def check(args) -> None:
         raise UsageError(f"--terrain-cm must be 0 to 5 cm, got {args.terrain_cm}")
     if args.speed_factor < 0:
         raise UsageError(f"--speed-factor must be >= 0, got {args.speed_factor}")
-    if not 0 <= args.validate <= 10000:
-        raise UsageError(f"--validate must be 0 to 10000 seeds, got {args.validate}")
+    check_seed_count(args.validate)
     if args.validate_seed_base is not None and args.validate_seed_base < 0:
         raise UsageError(f"--validate-seed-base must be >= 0, got {args.validate_seed_base}")
     if args.retries < 0:

@@ -30,7 +30,7 @@ from . import plots, scoring  # noqa: E402
 from .cli import default_workers  # noqa: E402
 from .study import Config, Runner, create_study, make_storage, search_space  # noqa: E402
 from .upright import UsageError, read_params, robot_dir, upright_bin  # noqa: E402
-from .validate import HELD_OUT_SEED_OFFSET, validate  # noqa: E402
+from .validate import HELD_OUT_SEED_OFFSET, check_seed_count, validate  # noqa: E402
 
 FULL = {"robots": "wolfgang", "falls": "front,back", "samplers": "motpe,tpe,cmaes,random",
         "objectives": "ST,STH,STP,STPH", "runs": 5, "trials": 500, "repetitions": 3, "terrain_cm": 1.0}
@@ -81,8 +81,7 @@ def run(argv: list[str] | None = None) -> dict:
     samplers, objective_sets = get("samplers").split(","), [scoring.parse_objectives(o) for o in get("objectives").split(",")]
     runs, trials, reps = get("runs"), get("trials"), get("repetitions")
     terrain = get("terrain_cm")
-    if not 0 <= a.validate <= 10000:
-        raise UsageError(f"--validate must be 0 to 10000 seeds, got {a.validate}")
+    check_seed_count(a.validate)
     binary = upright_bin(a.upright_bin)
     a.out.mkdir(parents=True, exist_ok=True)
     storage = make_storage(a.storage or str(a.out / "studies.journal"))

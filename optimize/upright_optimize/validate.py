@@ -23,6 +23,12 @@ from .workers import Job, Pool, WorkerBroken
 HELD_OUT_SEED_OFFSET = 10**9
 
 
+def check_seed_count(n: int) -> None:
+    """A `--validate N` out of range is a usage error."""
+    if not 0 <= n <= 10000:
+        raise UsageError(f"--validate must be 0 to 10000 seeds, got {n}")
+
+
 def validate(cfg: Config, values: dict[str, float], seeds: list[int]) -> dict:
     """Runs `values` once on each of `seeds` (a side fall: each seed on both sides) on a pool of
     `cfg.workers` workers; returns the runs, how many stood, their median time to stand and the
