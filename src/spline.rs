@@ -637,11 +637,15 @@ mod tests {
             p1 in -10.0..=10.0f64,
             frac in 0.0..=1.0f64,
         ) {
-            let seg = Segment::new(Knot::rest(t0, p0), Knot::rest(t0 + dur, p1)).unwrap();
-            let tau = frac * dur;
-            let s = tau / dur;
+            // The profile is checked at the times the segment holds: its end knot's time and the
+            // sample time are rounded sums, so the phase `s` is taken from them (with `t0` far
+            // from 0 and a short `dur`, `frac` alone is off by ~1e-13, times a slope up to 38).
+            let t1 = t0 + dur;
+            let t = t0 + frac * dur;
+            let seg = Segment::new(Knot::rest(t0, p0), Knot::rest(t1, p1)).unwrap();
+            let s = (t - t0) / (t1 - t0);
             let expected = p0 + (p1 - p0) * (10.0 * s.powi(3) - 15.0 * s.powi(4) + 6.0 * s.powi(5));
-            let got = seg.sample(t0 + tau).pos;
+            let got = seg.sample(t).pos;
             prop_assert!(close(got, expected, 1e-12), "{got} vs {expected}");
         }
 
