@@ -24,6 +24,7 @@
 //! however, strictly deterministic: no threads, no hash-map iteration order, seeded noise; the
 //! same options, seed and commands give bit-identical states.
 
+mod assembly;
 mod body_plan;
 mod convert;
 pub mod eval;

@@ -1,16 +1,16 @@
 //! [`SimWorld`]: the rapier world of one robot on the ground.
 //!
-//! Building: the bodies come from the URDF's body plan (`body_plan`: one body per link
-//! reached through a revolute joint, fixed-joint children merged into their parent). They form
-//! one reduced-coordinate multibody, the torso its free-floating root. Each revolute joint becomes
-//! a multibody joint with the URDF limits and with contacts between its two bodies disabled; the
-//! servo of its role drives it ([`super::servo`]), rapier adds the servo's armature to the mass
-//! matrix and its viscous friction as implicit joint damping; Coulomb friction is a smoothed
-//! explicit torque (rapier's per-DoF dry-friction constraints cost one 26×26 LU solve each per
-//! step), and a joint's limit constraint, which costs the same, is armed only in the steps that
-//! begin with the joint beyond its range (the only steps in which it acts). The URDF
-//! `<dynamics>` values are not used. "Touching" means the contact solver
-//! applied a positive normal impulse in that step. The ground is [`super::ground`]'s.
+//! Building (the parts in `assembly`): the bodies come from the URDF's body plan
+//! (`body_plan`: one body per link reached through a revolute joint, fixed-joint children merged
+//! into their parent). They form one reduced-coordinate multibody, the torso its free-floating
+//! root. Each revolute joint becomes a multibody joint with the URDF limits and with contacts
+//! between its two bodies disabled; the servo of its role drives it ([`super::servo`]), rapier adds
+//! the servo's armature to the mass matrix and its viscous friction as implicit joint damping;
+//! Coulomb friction is a smoothed explicit torque (rapier's per-DoF dry-friction constraints cost
+//! one 26×26 LU solve each per step), and a joint's limit constraint, which costs the same, is
+//! armed only in the steps that begin with the joint beyond its range (the only steps in which it
+//! acts). The URDF `<dynamics>` values are not used. "Touching" means the contact solver applied a
+//! positive normal impulse in that step. The ground is [`super::ground`]'s.
 //!
 //! Self-collisions: two bodies collide when they belong to different limbs (the subtrees
 //! hanging off the torso; the torso counts as its own), are at least four joints apart in the
@@ -22,15 +22,18 @@
 //! most [`MAX_BODIES`]).
 
 use nalgebra::{Isometry3, Vector3};
-use rapier3d::math::{Pose, Rotation, Vector};
+use rapier3d::math::Vector;
 use rapier3d::prelude::{
-    ColliderBuilder, ColliderHandle, GenericJointBuilder, Group, InteractionGroups,
-    InteractionTestMode, JointAxesMask, JointAxis, MassProperties, MultibodyIndex,
-    MultibodyJointHandle, PhysicsWorld, RigidBodyBuilder, RigidBodyHandle,
+    ColliderHandle, Group, InteractionGroups, InteractionTestMode, JointAxesMask, JointAxis,
+    MultibodyIndex, PhysicsWorld,
 };
 
-use super::body_plan::{Frame, may_collide, overlap_at_zero, plan};
-use super::convert::{pose_f32, pose_f64, rot_f32, vec_f32, vec_f64};
+pub use super::assembly::GRAVITY_M_S2;
+use super::assembly::{
+    Body, GROUND_BIT, JointSlot, bind_roles, insert_bodies, insert_joints, physics_world,
+};
+use super::body_plan::{Frame, plan};
+use super::convert::{pose_f32, pose_f64, vec_f32, vec_f64};
 use super::ground::insert_ground;
 use super::imu::{Imu, ImuReading};
 use super::servo::{Servo, ServoCommand};
@@ -38,12 +41,9 @@ use super::{SimError, WorldOptions};
 use crate::joints::{JointArray, Role};
 use crate::model::RobotModel;
 
-/// Standard gravity, m/s².
-pub const GRAVITY_M_S2: f64 = 9.81;
 /// Largest number of bodies (one collision-group bit each, one bit for the ground).
 pub const MAX_BODIES: usize = 31;
 
-const GROUND_BIT: u32 = 1 << 31;
 const GROUND_TAG: u128 = u128::MAX;
 
 /// The named frames of `robot.toml`'s `[frames]` table.
@@ -117,24 +117,6 @@ impl Contacts {
     }
 }
 
-/// A rigid body of the robot.
-#[derive(Debug, Clone)]
-struct Body {
-    name: String,
-    handle: RigidBodyHandle,
-    parent: Option<usize>,
-}
-
-/// The multibody joint of one role.
-#[derive(Debug, Clone, Copy)]
-struct JointSlot {
-    link: usize,
-    dof: usize,
-    child: usize,
-    parent: usize,
-    axis: Vector3<f64>,
-}
-
 /// The rapier world of one robot: build with [`SimWorld::new`], place with
 /// [`SimWorld::set_pose`], advance with [`SimWorld::step`].
 pub struct SimWorld {
@@ -184,197 +166,26 @@ impl SimWorld {
         opts.validate()?;
         let names = frame_links(model);
         let plan = plan(model, opts.mass_scale)?;
-        let robot = model.name.clone();
-        let err = |what: String| SimError::Urdf {
-            robot: robot.clone(),
-            what,
-        };
-
-        let mut physics = PhysicsWorld::new();
-        physics.gravity = Vector::new(0.0, 0.0, -GRAVITY_M_S2 as f32);
-        physics.integration_parameters.dt = (opts.dt_s / f64::from(opts.substeps)) as f32;
-        physics.integration_parameters.num_solver_iterations = opts.solver_iterations as usize;
-        // rapier's contact recycling keeps a pair's contact points while its relative pose drifts
-        // less than ~5 cm (a speed-up meant for resting stacks). A foot standing on the height
-        // field then chattered between stale and fresh points: Darwin, standing after its
-        // stand-up, kept |ω| at 0.05–0.3 rad/s until its attempts timed out (3 front and 2 back
-        // timeouts in seeds 0–49 on 1 cm terrain, none with fresh contacts every step).
-        physics.integration_parameters.contact_recycling = false;
-        physics
-            .integration_parameters
-            .normalized_prediction_distance = opts.contact_prediction_m as f32;
-
-        // Collision filter: one bit per body.
-        let n = plan.bodies.len();
-        let mut allowed = vec![0u32; n];
-        for a in 0..n {
-            for b in (a + 1)..n {
-                if may_collide(&plan.bodies, a, b) && !overlap_at_zero(&plan.bodies, a, b) {
-                    if let Some(m) = allowed.get_mut(a) {
-                        *m |= 1 << b;
-                    }
-                    if let Some(m) = allowed.get_mut(b) {
-                        *m |= 1 << a;
-                    }
-                }
-            }
-        }
-
-        let friction = opts.friction as f32;
-        let mut bodies: Vec<Body> = Vec::with_capacity(n);
-        for (i, pb) in plan.bodies.iter().enumerate() {
-            let inertial = &pb.inertial;
-            if inertial.mass.is_nan() || inertial.mass <= 0.0 {
-                return Err(err(format!("body `{}` has no mass", pb.name)));
-            }
-            let c = inertial.com;
-            let m = &inertial.inertia;
-            let mat = rapier3d::math::Matrix::from_cols(
-                Vector::new(m[(0, 0)] as f32, m[(1, 0)] as f32, m[(2, 0)] as f32),
-                Vector::new(m[(0, 1)] as f32, m[(1, 1)] as f32, m[(2, 1)] as f32),
-                Vector::new(m[(0, 2)] as f32, m[(1, 2)] as f32, m[(2, 2)] as f32),
-            );
-            let mprops =
-                MassProperties::with_inertia_matrix(vec_f32(&c), inertial.mass as f32, mat);
-            let rb = RigidBodyBuilder::dynamic()
-                .pose(pose_f32(&pb.world_at_zero))
-                .additional_mass_properties(mprops)
-                .can_sleep(false)
-                .build();
-            let handle = physics.bodies.insert(rb);
-            let groups = InteractionGroups::new(
-                Group::from(1u32 << i),
-                Group::from(GROUND_BIT | allowed.get(i).copied().unwrap_or(0)),
-                InteractionTestMode::And,
-            );
-            for (shape, local) in &pb.shapes {
-                let collider = ColliderBuilder::new(shape.clone())
-                    .position(pose_f32(local))
-                    .density(0.0)
-                    .friction(friction)
-                    .restitution(0.0)
-                    .collision_groups(groups)
-                    .user_data(i as u128)
-                    .build();
-                physics
-                    .colliders
-                    .insert_with_parent(collider, handle, &mut physics.bodies);
-            }
-            bodies.push(Body {
-                name: pb.name.clone(),
-                handle,
-                parent: pb.parent,
-            });
-        }
-
-        // Joints, parents first (the plan is depth-first).
-        let mut joint_handles: Vec<Option<MultibodyJointHandle>> = vec![None; n];
-        for (i, pb) in plan.bodies.iter().enumerate() {
-            let Some(parent) = pb.parent else { continue };
-            let (Some(pbody), Some(cbody)) = (bodies.get(parent), bodies.get(i)) else {
-                return Err(err(format!("body `{}`: parent missing", pb.name)));
-            };
-            let x_to_axis = Rotation::from_rotation_arc(Vector::X, vec_f32(&pb.axis));
-            let frame1 = Pose::from_parts(
-                vec_f32(&pb.joint_in_parent.translation.vector),
-                (rot_f32(&pb.joint_in_parent.rotation) * x_to_axis).normalize(),
-            );
-            let frame2 = Pose::from_rotation(x_to_axis);
-            let mut builder = GenericJointBuilder::new(JointAxesMask::LOCKED_REVOLUTE_AXES)
-                .local_frame1(frame1)
-                .local_frame2(frame2)
-                .contacts_enabled(false);
-            if let Some((lo, hi)) = pb.limits {
-                builder = builder.limits(JointAxis::AngX, [lo as f32, hi as f32]);
-            }
-            let Some(h) =
-                physics
-                    .multibody_joints
-                    .insert(pbody.handle, cbody.handle, builder.build(), true)
-            else {
-                return Err(err(format!(
-                    "joint `{}` could not be added to the multibody",
-                    pb.joint_name
-                )));
-            };
-            if let Some(slot) = joint_handles.get_mut(i) {
-                *slot = Some(h);
-            }
-        }
+        let mut physics = physics_world(opts);
+        let bodies = insert_bodies(&mut physics, model, &plan, opts)?;
+        let joint_handles = insert_joints(&mut physics, model, &plan, &bodies)?;
         let Some(root) = bodies.first() else {
-            return Err(err("no bodies".into()));
+            return Err(SimError::Urdf {
+                robot: model.name.clone(),
+                what: "no bodies".into(),
+            });
         };
         let Some(multibody) = physics
             .multibody_joints
             .rigid_body_link(root.handle)
             .map(|l| l.multibody)
         else {
-            return Err(err("the robot has no joints".into()));
-        };
-
-        // Roles → joints; servo parameters into the multibody.
-        let mut joints = JointArray::splat(None::<JointSlot>);
-        let mut servos = JointArray::splat(None::<Servo>);
-        let mut limits = JointArray::splat((0.0, 0.0));
-        for r in Role::ALL {
-            let name = &model.joint_names[r];
-            let Some(bi) = plan.bodies.iter().position(|b| &b.joint_name == name) else {
-                return Err(err(format!(
-                    "role `{}`: joint `{name}` is not a revolute joint of the tree",
-                    r.key()
-                )));
-            };
-            let (Some(pb), Some(Some(handle))) = (plan.bodies.get(bi), joint_handles.get(bi))
-            else {
-                return Err(err(format!("role `{}`: joint `{name}` missing", r.key())));
-            };
-            let Some((mb, link)) = physics.multibody_joints.get_mut(*handle) else {
-                return Err(err(format!("role `{}`: joint `{name}` missing", r.key())));
-            };
-            let Some(dof) = mb.link(link).map(|l| l.assembly_id()) else {
-                return Err(err(format!("role `{}`: joint `{name}` missing", r.key())));
-            };
-            let model_servo = &model.servos[r];
-            if let Some(a) = mb.armature_mut().get_mut(dof) {
-                *a = model_servo.armature_kg_m2 as f32;
-            }
-            if let Some(d) = mb.damping_mut().get_mut(dof) {
-                *d = model_servo.viscous_friction_nm_s_rad as f32;
-            }
-            joints[r] = Some(JointSlot {
-                link,
-                dof,
-                child: bi,
-                parent: pb.parent.unwrap_or(0),
-                axis: pb.axis,
+            return Err(SimError::Urdf {
+                robot: model.name.clone(),
+                what: "the robot has no joints".into(),
             });
-            servos[r] = Some(Servo::new(
-                model_servo,
-                opts.servo_strength_scale,
-                opts.backlash_rad,
-                opts.saturation_error_rad,
-            ));
-            limits[r] = pb.limits.unwrap_or((f64::NEG_INFINITY, f64::INFINITY));
-        }
-        let mut joint_slots = JointArray::splat(JointSlot {
-            link: 0,
-            dof: 0,
-            child: 0,
-            parent: 0,
-            axis: Vector3::x(),
-        });
-        let mut servo_models = JointArray::splat(Servo::new(
-            &model.servos[Role::HeadPan],
-            1.0,
-            0.0,
-            opts.saturation_error_rad,
-        ));
-        for r in Role::ALL {
-            if let (Some(j), Some(s)) = (joints[r], servos[r]) {
-                joint_slots[r] = j;
-                servo_models[r] = s;
-            }
-        }
+        };
+        let bound = bind_roles(&mut physics, model, &plan, &joint_handles, opts)?;
 
         // Named frames and the sole bodies.
         let mut named = [0usize; 6];
@@ -413,9 +224,9 @@ impl SimWorld {
             frames: plan.frames,
             named,
             sole_mask,
-            joints: joint_slots,
-            servos: servo_models,
-            limits,
+            joints: JointArray(bound.0.map(|b| b.slot)),
+            servos: JointArray(bound.0.map(|b| b.servo)),
+            limits: JointArray(bound.0.map(|b| b.limits_rad)),
             queue: vec![JointArray::splat(ServoCommand::LIMP); latency],
             queue_head: 0,
             torques: JointArray::splat(0.0),
@@ -1182,6 +993,18 @@ mod tests {
         assert!(imu.angular_velocity_rad_s.norm() < 0.15);
         assert_eq!(world.link_pose("l_sole"), Some(l));
         assert!(world.link_pose("no_such_link").is_none());
+    }
+
+    #[test]
+    fn a_role_bound_to_a_joint_outside_the_tree_is_refused_by_name() {
+        let mut s = setup("wolfgang");
+        s.model.joint_names[Role::LKnee] = "no_such_joint".into();
+        let e = SimWorld::new(&s.model, &WorldOptions::default()).unwrap_err();
+        let message = e.to_string();
+        assert!(
+            message.contains("role `l_knee`") && message.contains("`no_such_joint`"),
+            "{message}"
+        );
     }
 
     #[test]
