@@ -7,7 +7,8 @@
 //!   multibody joint per URDF revolute joint (limits from the URDF), primitive colliders, ground,
 //!   robot–ground contacts and the self-collisions between links of different limbs that are at
 //!   least four joints apart (e.g. forearm against thigh); the body plan from the URDF is
-//!   `body_plan`'s, the ground (flat or a seeded height field) [`ground`]'s.
+//!   `body_plan`'s, the rapier bodies, joints and servo bindings built from it `assembly`'s,
+//!   the ground (flat or a seeded height field) [`ground`]'s.
 //! - [`Servo`] ([`servo`]): position PD with the torque–speed line, viscous and Coulomb friction,
 //!   armature, optional command latency and backlash.
 //! - [`Imu`] ([`imu`]): orientation, angular velocity and specific force of the IMU frame, with
