@@ -57,7 +57,7 @@ pub(super) struct BoundJoint {
 }
 
 /// A URDF error of `robot`.
-fn urdf(model: &RobotModel, what: String) -> SimError {
+pub(super) fn urdf(model: &RobotModel, what: String) -> SimError {
     SimError::Urdf {
         robot: model.name.clone(),
         what,
