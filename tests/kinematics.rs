@@ -3,6 +3,8 @@
 
 mod common;
 
+use core::f64::consts::FRAC_PI_2;
+
 use nalgebra::{Isometry3, Translation3, UnitQuaternion};
 use proptest::prelude::*;
 use upright::kinematics::Chain;
@@ -24,9 +26,8 @@ fn errors(a: &Isometry3<f64>, b: &Isometry3<f64>) -> (f64, f64) {
 }
 
 proptest! {
-    // A fixed seed keeps CI deterministic. Known limit: with ~3000 cases per test, a target or
-    // two within a few percent of the joint limits (Wolfgang legs, Darwin arms) ends with the
-    // damped Newton step stalled 0.02–0.2 mm short (clamped steps at the limits).
+    // A fixed seed keeps CI deterministic; with random seeds, `PROPTEST_CASES=20000 cargo test
+    // --release --test kinematics` passes too (about 6 minutes on 2 cores).
     #![proptest_config(ProptestConfig {
         cases: 300,
         rng_seed: proptest::test_runner::RngSeed::Fixed(0x5eed_1234),
@@ -141,4 +142,28 @@ fn ik_is_deterministic() {
     let a = leg.solve(&target);
     let b = leg.solve(&target);
     assert_eq!(a.q_rad.map(f64::to_bits), b.q_rad.map(f64::to_bits));
+}
+
+/// Wolfgang's left hip rolled 90° sideways lines its hip pitch axis up with the yaw axis: the
+/// pitch-plane condition that gives the yaw is nearly flat there. In the first pose it has two
+/// roots in the range, and the one every start leads to (0.145 rad) puts the ankle pitch beyond
+/// its limit; in the second the pitch axis's q = 0 side is the wrong one, and the yaw is a root
+/// of the other side's condition only. Stand-alone solves used to stop 2.2 and 2.5 mm off.
+#[test]
+fn a_leg_rolled_ninety_degrees_sideways_is_solved() {
+    let (model, _) = common::load("wolfgang");
+    let leg = &model.kinematics.left_leg;
+    for q_rad in [
+        [1.105, FRAC_PI_2 - 1e-4, 0.5406, -0.05, -1.3305, -1.431],
+        [-1.4139, 1.5759, 2.3777, -0.05, -1.3305, -1.431],
+    ] {
+        let target = leg.forward(&q_rad);
+        let sol = leg.solve(&target);
+        let (dp, dr) = errors(&leg.forward(&sol.q_rad), &target);
+        assert!(
+            sol.reachable && dp <= 1e-6 && dr <= 1e-6,
+            "{q_rad:?} -> {sol:?}: {dp:e} m {dr:e} rad"
+        );
+        assert!(leg.chain().violation(&sol.q_rad) == 0.0);
+    }
 }

@@ -16,8 +16,11 @@
 //!
 //! RT contract: allocation-free, bounded work (one closed-form pass, at most
 //! [`PLANAR_YAW_STEPS`] secant and [`BRACKETED_YAW_STEPS`] bracketed scalar steps per seed, plus
-//! [`NEWTON_STEPS`] damped Newton steps), never panics, always returns joint angles within
-//! limits; unreachable targets get the closest solution found and `reachable = false`.
+//! [`NEWTON_STEPS`] damped Newton steps; a stand-alone solve that no start reaches adds a seed per
+//! root of the pitch-plane condition on either side of the pitch axis, at most
+//! 2 × [`PLANAR_YAW_SCAN_PIECES`]), never panics, always
+//! returns joint angles within limits; unreachable targets get the closest solution found and
+//! `reachable = false`.
 
 use nalgebra::{Isometry3, Point3, UnitQuaternion, Vector3};
 
@@ -30,6 +33,9 @@ use super::{IkSolution, REACH_TOLERANCE, REFINE_TOLERANCE, TRACKING_STEPS};
 pub const PLANAR_YAW_STEPS: usize = 10;
 /// Most steps of the bracketed search for the pitch-plane yaw (when the secant fails).
 pub const BRACKETED_YAW_STEPS: usize = 40;
+/// Pieces the hip yaw range is cut into when a stand-alone solve looks for every root of the
+/// pitch-plane condition, on either side (each piece whose ends differ in sign is searched).
+pub const PLANAR_YAW_SCAN_PIECES: usize = 16;
 /// Secant step of the pitch-plane yaw below which it counts as settled, rad.
 const PLANAR_YAW_SETTLED_RAD: f64 = 1e-10;
 /// Largest pitch-plane residual at a settled bracketed root, m (beyond: a jump of the
@@ -216,9 +222,8 @@ impl LegIk {
             orientation_weight_m: 1.0,
         };
         let s = &self.chain.screws;
-        let mut best: Option<IkSolution<6>> = None;
         // Near previous goals (a running motion) the answer is one or two Newton steps away.
-        if !exhaustive {
+        let tracked = (!exhaustive).then(|| {
             let refined = refine(
                 &self.chain,
                 *reference,
@@ -226,20 +231,23 @@ impl LegIk {
                 TRACKING_STEPS,
                 &goal,
             );
-            let sol = from_residual(refined.q, &refined.residual);
-            if sol.reachable {
-                return sol;
-            }
+            from_residual(refined.q, &refined.residual)
+        });
+        if let Some(sol) = tracked.filter(|sol| sol.reachable) {
+            return sol;
+        }
+        // g = e1·…·e6 with g = target · home⁻¹ (product-of-exponentials form).
+        let g = target * self.home_inverse;
+        let ankle_target = g.transform_point(&Point3::from(self.ankle_center)).coords;
+        if let Some(sol) = tracked {
             // A target the knee cannot span is out of reach on every branch: the closest point
             // near the previous goals is the answer, without a closed-form search.
-            let g = target * self.home_inverse;
-            let ankle = g.transform_point(&Point3::from(self.ankle_center)).coords;
-            let d = (ankle - self.hip_center).norm();
+            let d = (ankle_target - self.hip_center).norm();
             if d < self.reach_m.0 || d > self.reach_m.1 {
                 return sol;
             }
-            best = Some(sol);
         }
+        let mut best = tracked;
         // Start 0 is the foot's yaw. A start can lead to a wrong root or branch, so a stand-alone
         // solve (no previous goals to stay near) goes on to the reference's yaw, zero and eight
         // yaws spread over the range until one reaches the target.
@@ -260,56 +268,94 @@ impl LegIk {
         } else {
             (1, 2 * TRACKING_STEPS)
         };
-        for i in 0..starts {
-            let seed = self.closed_form(target, reference, s[0].clamp(start(i)), exhaustive);
-            // An exact seed (the bundled robots' legs) needs only its tip checked.
+        // An exact seed (the bundled robots' legs) needs only its tip checked.
+        let polish = |seed: [f64; 6]| {
             let q = self.chain.clamp(&seed);
             let r = goal.residual(&self.chain.forward(&q));
-            let sol = if norm_sq(&r) < REFINE_TOLERANCE * REFINE_TOLERANCE {
+            if norm_sq(&r) < REFINE_TOLERANCE * REFINE_TOLERANCE {
                 from_residual(q, &r)
             } else {
                 let refined = refine(&self.chain, q, REFINE_TOLERANCE, steps, &goal);
                 from_residual(refined.q, &refined.residual)
-            };
-            if sol.reachable {
-                return sol;
             }
+        };
+        let mut keep_best = |sol: IkSolution<6>| {
             if best.is_none_or(|b| {
                 sol.position_error_m + sol.orientation_error_rad
                     < b.position_error_m + b.orientation_error_rad
             }) {
                 best = Some(sol);
             }
+        };
+        for i in 0..starts {
+            let initial_yaw = s[0].clamp(start(i));
+            let yaw = if self.offset_yaw {
+                self.planar_yaw(&g, &ankle_target, initial_yaw, exhaustive)
+            } else {
+                initial_yaw
+            };
+            let sol = polish(self.closed_form(&g, &ankle_target, yaw, reference));
+            if sol.reachable {
+                return sol;
+            }
+            keep_best(sol);
+        }
+        // The starts above all lead to the pitch-plane root nearest them. Near hip roll ±90°
+        // (the hip pitch axis lined up with the yaw axis) the condition is nearly flat, has
+        // other roots (one may put the ankle beyond its limits) and the pitch axis's side is
+        // ill-determined: a stand-alone solve that reached nothing tries every root of either
+        // side's condition.
+        if exhaustive && self.offset_yaw {
+            let plane = self.pitch_plane(&g, &ankle_target);
+            let (lower, upper) = (s[0].lower_rad, s[0].upper_rad);
+            let edge =
+                |i: usize| lower + (upper - lower) * i as f64 / PLANAR_YAW_SCAN_PIECES as f64;
+            for (side, i) in [1.0, -1.0]
+                .into_iter()
+                .flat_map(|side| (0..PLANAR_YAW_SCAN_PIECES).map(move |i| (side, i)))
+            {
+                let f = |y: f64| plane.residual_on_side_m(y, Some(side));
+                let Some(yaw) = bracketed_root(&f, edge(i), edge(i + 1)) else {
+                    continue;
+                };
+                let sol = polish(self.closed_form(&g, &ankle_target, yaw, reference));
+                if sol.reachable {
+                    return sol;
+                }
+                keep_best(sol);
+            }
         }
         best.unwrap_or_else(|| IkSolution::unreachable(self.chain.clamp(reference)))
     }
 
-    /// Closed-form solution for the ideal geometry. An offset hip-yaw axis takes the
-    /// pitch-plane yaw ([`LegIk::planar_yaw`], exact for parallel pitch axes), a yaw through the
-    /// hip centre comes out of the hip's own solution. `search_range`: see
-    /// [`LegIk::planar_yaw`].
+    /// Closed-form solution for the ideal geometry, `g = target · home⁻¹` (e1·…·e6 in
+    /// product-of-exponentials form) with the ankle centre's target `ankle_target`. An offset
+    /// hip-yaw axis takes `yaw` as its angle (the pitch-plane yaw, [`LegIk::planar_yaw`], exact
+    /// for parallel pitch axes); a yaw through the hip centre comes out of the hip's own
+    /// solution, `yaw` only picking the turn.
     fn closed_form(
         &self,
-        target: &Isometry3<f64>,
+        g: &Isometry3<f64>,
+        ankle_target: &Vector3<f64>,
+        yaw: f64,
         reference: &[f64; 6],
-        initial_yaw: f64,
-        search_range: bool,
     ) -> [f64; 6] {
-        let s = &self.chain.screws;
-        // g = e1·…·e6 with g = target · home⁻¹ (product-of-exponentials form).
-        let g = target * self.home_inverse;
-        let ankle_target = g.transform_point(&Point3::from(self.ankle_center)).coords;
-        let yaw = if self.offset_yaw {
-            self.planar_yaw(&g, &ankle_target, initial_yaw, search_range)
-        } else {
-            initial_yaw
-        };
-        let yaw_motion = s[0].motion(yaw);
+        let yaw_motion = self.chain.screws[0].motion(yaw);
         let hip = yaw_motion
             .transform_point(&Point3::from(self.hip_center))
             .coords;
         let known_yaw = self.offset_yaw.then_some(yaw_motion.rotation);
-        self.solve_given_yaw(&g, yaw, known_yaw, &hip, &ankle_target, reference)
+        self.solve_given_yaw(g, yaw, known_yaw, &hip, ankle_target, reference)
+    }
+
+    /// The pitch-plane condition of the target `g`, `ankle_target` ([`LegIk::closed_form`]).
+    fn pitch_plane(&self, g: &Isometry3<f64>, ankle_target: &Vector3<f64>) -> PitchPlane {
+        let s = &self.chain.screws;
+        PitchPlane::new(
+            self,
+            &(g.rotation * s[5].axis),
+            &(ankle_target - s[0].point),
+        )
     }
 
     /// The hip yaw from the pitch-plane condition, by secant steps from `initial_yaw`, and with
@@ -331,11 +377,7 @@ impl LegIk {
         search_range: bool,
     ) -> f64 {
         let s = &self.chain.screws;
-        let plane = PitchPlane::new(
-            self,
-            &(g.rotation * s[5].axis),
-            &(ankle_target - s[0].point),
-        );
+        let plane = self.pitch_plane(g, ankle_target);
         let f = |yaw: f64| plane.residual_m(yaw);
         // The secant starts at the perpendicular yaw nearest the start, which it then settles
         // in a step or two. Should it leave the joint range or find a root beyond it (started
@@ -519,8 +561,16 @@ impl PitchPlane {
 
     /// How far the pitch axis that yaw `yaw_rad` implies misses the q = 0 offset between hip and
     /// ankle centres along it, m (zero at the pitch-plane yaw). The pitch axis n = α u + β w +
-    /// γ (u × w) keeps its q = 0 angles to u and w (|n| = 1).
+    /// γ (u × w) keeps its q = 0 angles to u and w (|n| = 1), and its q = 0 side of them.
     fn residual_m(&self, yaw_rad: f64) -> f64 {
+        self.residual_on_side_m(yaw_rad, None)
+    }
+
+    /// [`PitchPlane::residual_m`] with the pitch axis on the side of u and w whose sign
+    /// `side` gives (the sign of γ) instead of its q = 0 side. Near hip roll ±90°, where the
+    /// pitch axis lines up with the yaw axis, that side is ill-determined and the target's
+    /// pitch-plane yaw may be a root of the other side's condition only.
+    fn residual_on_side_m(&self, yaw_rad: f64, side: Option<f64>) -> f64 {
         let (sin, cos) = yaw_rad.sin_cos();
         let at = |k: &[f64; 3]| k[0] + k[1] * cos + k[2] * sin;
         let [k_roll, k_ankle, offset_m] = self.invariants;
@@ -532,7 +582,7 @@ impl PitchPlane {
             ((1.0 - alpha * alpha - beta * beta - 2.0 * alpha * beta * uw).max(0.0) / den).sqrt();
         alpha * at(&self.roll_along_m)
             + beta * at(&self.ankle_along_m)
-            + gamma.copysign(at(&self.side)) * at(&self.normal_along_m)
+            + gamma.copysign(side.unwrap_or_else(|| at(&self.side))) * at(&self.normal_along_m)
             - offset_m
     }
 }
