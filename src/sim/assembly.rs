@@ -56,14 +56,6 @@ pub(super) struct BoundJoint {
     pub(super) limits_rad: (f64, f64),
 }
 
-/// A URDF error of `robot`.
-pub(super) fn urdf(model: &RobotModel, what: String) -> SimError {
-    SimError::Urdf {
-        robot: model.name.clone(),
-        what,
-    }
-}
-
 /// An empty rapier world with gravity and `opts`' integration settings.
 pub(super) fn physics_world(opts: &WorldOptions) -> PhysicsWorld {
     let mut physics = PhysicsWorld::new();
@@ -115,7 +107,10 @@ pub(super) fn insert_bodies(
     for (i, pb) in plan.bodies.iter().enumerate() {
         let inertial = &pb.inertial;
         if inertial.mass.is_nan() || inertial.mass <= 0.0 {
-            return Err(urdf(model, format!("body `{}` has no mass", pb.name)));
+            return Err(SimError::urdf(
+                &model.name,
+                format!("body `{}` has no mass", pb.name),
+            ));
         }
         let m = &inertial.inertia;
         let column = |c: usize| Vector::new(m[(0, c)] as f32, m[(1, c)] as f32, m[(2, c)] as f32);
@@ -171,7 +166,10 @@ pub(super) fn insert_joints(
     for ((pb, body), slot) in plan.bodies.iter().zip(bodies).zip(handles.iter_mut()) {
         let Some(parent) = pb.parent else { continue };
         let Some(parent_body) = bodies.get(parent) else {
-            return Err(urdf(model, format!("body `{}`: parent missing", pb.name)));
+            return Err(SimError::urdf(
+                &model.name,
+                format!("body `{}`: parent missing", pb.name),
+            ));
         };
         let x_to_axis = Rotation::from_rotation_arc(Vector::X, vec_f32(&pb.axis));
         let frame1 = Pose::from_parts(
@@ -190,8 +188,8 @@ pub(super) fn insert_joints(
                 .multibody_joints
                 .insert(parent_body.handle, body.handle, builder.build(), true);
         let Some(joint) = joint else {
-            return Err(urdf(
-                model,
+            return Err(SimError::urdf(
+                &model.name,
                 format!(
                     "joint `{}` could not be added to the multibody",
                     pb.joint_name
@@ -215,10 +213,15 @@ pub(super) fn bind_roles(
 ) -> Result<JointArray<BoundJoint>, SimError> {
     let bind = |r: Role, physics: &mut PhysicsWorld| {
         let name = &model.joint_names[r];
-        let missing = || urdf(model, format!("role `{}`: joint `{name}` missing", r.key()));
+        let missing = || {
+            SimError::urdf(
+                &model.name,
+                format!("role `{}`: joint `{name}` missing", r.key()),
+            )
+        };
         let Some(child) = plan.bodies.iter().position(|b| &b.joint_name == name) else {
-            return Err(urdf(
-                model,
+            return Err(SimError::urdf(
+                &model.name,
                 format!(
                     "role `{}`: joint `{name}` is not a revolute joint of the tree",
                     r.key()
@@ -264,6 +267,6 @@ pub(super) fn bind_roles(
         .collect::<Result<Vec<_>, _>>()?;
     let bound: [BoundJoint; ROLE_COUNT] = bound
         .try_into()
-        .map_err(|_| urdf(model, "a joint role was not bound".into()))?;
+        .map_err(|_| SimError::urdf(&model.name, "a joint role was not bound"))?;
     Ok(JointArray(bound))
 }

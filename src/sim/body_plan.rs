@@ -78,9 +78,11 @@ fn shape_of(
     // parry's cylinders are along y, URDF's along z.
     let z_from_y = Isometry3::rotation(Vector3::x() * core::f64::consts::FRAC_PI_2);
     let positive = |v: f64| v.is_finite() && v > 0.0;
-    let bad = || SimError::Urdf {
-        robot: robot.to_string(),
-        what: format!("link `{link}`: collision geometry with a non-positive size"),
+    let bad = || {
+        SimError::urdf(
+            robot,
+            format!("link `{link}`: collision geometry with a non-positive size"),
+        )
     };
     match geometry {
         urdf_rs::Geometry::Box { size } => {
@@ -120,10 +122,10 @@ fn shape_of(
             }
             Ok((SharedShape::ball(*radius as f32), Isometry3::identity()))
         }
-        urdf_rs::Geometry::Mesh { filename, .. } => Err(SimError::Urdf {
-            robot: robot.to_string(),
-            what: format!("link `{link}`: mesh collision `{filename}` (only primitives)"),
-        }),
+        urdf_rs::Geometry::Mesh { filename, .. } => Err(SimError::urdf(
+            robot,
+            format!("link `{link}`: mesh collision `{filename}` (only primitives)"),
+        )),
     }
 }
 
@@ -154,10 +156,7 @@ type Pending = (String, Option<(usize, Isometry3<f64>)>, Option<usize>);
 pub(super) fn plan(model: &RobotModel, mass_scale: f64) -> Result<Plan, SimError> {
     let urdf = &model.urdf;
     let robot = model.name.as_str();
-    let err = |what: String| SimError::Urdf {
-        robot: robot.to_string(),
-        what,
-    };
+    let err = |what: String| SimError::urdf(robot, what);
     let link_index = |name: &str| urdf.links.iter().position(|l| l.name == name);
     let roots: Vec<&urdf_rs::Link> = urdf
         .links

@@ -206,3 +206,13 @@ pub enum SimError {
         what: String,
     },
 }
+
+impl SimError {
+    /// A URDF error of robot `robot`; `what` names the link or joint.
+    pub(crate) fn urdf(robot: &str, what: impl Into<String>) -> SimError {
+        SimError::Urdf {
+            robot: robot.to_owned(),
+            what: what.into(),
+        }
+    }
+}

@@ -30,7 +30,7 @@ use rapier3d::prelude::{
 
 pub use super::assembly::GRAVITY_M_S2;
 use super::assembly::{
-    Body, GROUND_BIT, JointSlot, bind_roles, insert_bodies, insert_joints, physics_world, urdf,
+    Body, GROUND_BIT, JointSlot, bind_roles, insert_bodies, insert_joints, physics_world,
 };
 use super::body_plan::{Frame, plan};
 use super::convert::{pose_f32, pose_f64, vec_f32, vec_f64};
@@ -170,14 +170,14 @@ impl SimWorld {
         let bodies = insert_bodies(&mut physics, model, &plan, opts)?;
         let joint_handles = insert_joints(&mut physics, model, &plan, &bodies)?;
         let Some(root) = bodies.first() else {
-            return Err(urdf(model, "no bodies".into()));
+            return Err(SimError::urdf(&model.name, "no bodies"));
         };
         let Some(multibody) = physics
             .multibody_joints
             .rigid_body_link(root.handle)
             .map(|l| l.multibody)
         else {
-            return Err(urdf(model, "the robot has no joints".into()));
+            return Err(SimError::urdf(&model.name, "the robot has no joints"));
         };
         let bound = bind_roles(&mut physics, model, &plan, &joint_handles, opts)?;
 
