@@ -1002,6 +1002,45 @@ mod tests {
     }
 
     #[test]
+    fn a_mesh_or_empty_collision_shape_is_refused_naming_the_link() {
+        let shapes = [
+            urdf_rs::Geometry::Mesh {
+                filename: "shank.stl".into(),
+                scale: None,
+            },
+            urdf_rs::Geometry::Box {
+                size: urdf_rs::Vec3([0.05, 0.0, 0.1]),
+            },
+            urdf_rs::Geometry::Sphere { radius: f64::NAN },
+        ];
+        for (shape, expected) in shapes.into_iter().zip([
+            "mesh collision `shank.stl`",
+            "non-positive size",
+            "non-positive size",
+        ]) {
+            let mut s = setup("wolfgang");
+            let link = s
+                .model
+                .urdf
+                .links
+                .iter_mut()
+                .find(|l| !l.collision.is_empty())
+                .unwrap();
+            let name = link.name.clone();
+            link.collision[0].geometry = shape;
+            let message = SimWorld::new(&s.model, &WorldOptions::default())
+                .unwrap_err()
+                .to_string();
+            assert!(
+                message.starts_with("URDF of robot `wolfgang`: ")
+                    && message.contains(&format!("link `{name}`"))
+                    && message.contains(expected),
+                "{message}"
+            );
+        }
+    }
+
+    #[test]
     fn bad_options_are_refused() {
         let s = setup("darwin");
         let bad = WorldOptions {
