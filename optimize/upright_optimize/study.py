@@ -21,6 +21,13 @@ from .workers import Job, Pool, WorkerBroken
 
 SAMPLERS = ("tpe", "motpe", "cmaes", "random", "nsga2")
 MULTI = {"motpe", "nsga2"}
+#: Samplers that cannot model a constraint (Optuna's CMA-ES warns that it ignores them).
+CONSTRAINT_BLIND = {"cmaes", "random"}
+#: With the speed guard on, a too-fast trial's summed value for a constraint-blind sampler
+#: grows by this much per second its worst phase (or leg tick) is too short: a penalty method,
+#: so that CMA-ES, which ranks its samples, is led back toward what the servos can do instead
+#: of seeing every too-fast trial as equally bad. A typical violation, 0.01-0.1 s, adds 10-100.
+VIOLATION_PENALTY_PER_S = 1000.0
 STAGES = ("trajectory", "stabilizer", "all")
 STABILIZER = "stabilizer"
 
@@ -60,7 +67,8 @@ def make_storage(spec: str):
 def make_sampler(name: str, n_objectives: int, seed: int | None, startup: int | None,
                  x0: dict[str, float] | None, sigma0: float | None = None):
     """A sampler. With the speed guard on, trials carry the constraint `speed_violation_s`
-    (Trial.set_constraint), which TPE, MOTPE and NSGA-II model; CMA-ES and random ignore it.
+    (Trial.set_constraint), which TPE, MOTPE and NSGA-II model; CMA-ES and random ignore it,
+    so for them a too-fast trial's value carries a penalty instead (`VIOLATION_PENALTY_PER_S`).
     CMA-ES starts at `x0` (the current motions.toml values) with step size `sigma0`, a fraction
     of each parameter's range (Optuna's default when None: 1/6); a small one refines locally."""
     if name == "tpe":
@@ -262,6 +270,12 @@ class Runner:
             return {"ok": True, "rejected": job.extra["too_fast"]}
         return None
 
+    def penalty(self, extra: dict) -> float:
+        """What a constraint-blind sampler's summed value adds for the speed guard's violation."""
+        if not self.guarded or self.cfg.sampler not in CONSTRAINT_BLIND:
+            return 0.0
+        return VIOLATION_PENALTY_PER_S * max(float(extra.get("speed_violation_s", 0.0)), 0.0)
+
     def job(self, trial) -> Job:
         values = {**self.cfg.fixed, **trial.params}
         req = eval_request(self.cfg, trial.number, values, self.seeds(trial.number))
@@ -298,7 +312,7 @@ class Runner:
         trial.set_user_attr("self_collision_ticks", sc.self_collision_ticks)
         for k, v in sc.means.items():
             trial.set_user_attr(k, v)
-        values = sc.values if cfg.multi else sum(sc.values)
+        values = sc.values if cfg.multi else sum(sc.values) + self.penalty(extra)
         self.study.tell(trial, values)
         what = ans.get("rejected") or extra.get("too_fast") or ",".join(sorted(set(sc.reasons)))
         return f"{sc.successes}/{sc.repetitions} stood, {sc.time_to_stand_s:.2f} s, {cfg.objectives}={_fmt(sc.values)} ({what})"
