@@ -20,6 +20,11 @@ from pathlib import Path
 NUMBER = r"([-+0-9.eE]+)"
 
 
+def _field(table: str, key: str) -> re.Match | None:
+    """`key = NUMBER` at the start of a line of a TOML table's text; group 1 is the number."""
+    return re.search(rf"(?m)^{key}\s*=\s*{NUMBER}", table)
+
+
 def scale_servos(text: str, factor: float, keep_damping: bool) -> tuple[str, int]:
     """robot.toml text with the servo speeds scaled; the number of servo tables changed."""
     parts = re.split(r"(?m)^(?=\[)", text)
@@ -28,14 +33,13 @@ def scale_servos(text: str, factor: float, keep_damping: bool) -> tuple[str, int
         if not part.startswith("[servos."):
             continue
         name = part.split("]", 1)[0][1:]
-        speed = re.search(rf"(?m)^no_load_speed_rad_s\s*=\s*{NUMBER}", part)
-        stall = re.search(rf"(?m)^stall_torque_nm\s*=\s*{NUMBER}", part)
+        speed, stall = _field(part, "no_load_speed_rad_s"), _field(part, "stall_torque_nm")
         if speed is None or stall is None:
             raise ValueError(f"[{name}]: no no_load_speed_rad_s or stall_torque_nm")
         w0, torque = float(speed.group(1)), float(stall.group(1))
         part = part[:speed.start(1)] + f"{w0 * factor:.6g}" + part[speed.end(1):]
         if keep_damping:
-            viscous = re.search(rf"(?m)^viscous_friction_nm_s_rad\s*=\s*{NUMBER}", part)
+            viscous = _field(part, "viscous_friction_nm_s_rad")
             if viscous is None:
                 raise ValueError(f"[{name}]: --keep-damping needs viscous_friction_nm_s_rad")
             added = torque / w0 - torque / (w0 * factor)
