@@ -3,6 +3,7 @@ import warnings
 import optuna
 import pytest
 
+from conftest import FAST, journal, run_cli
 from upright_optimize.study import make_sampler, search_space
 from upright_optimize.upright import UsageError, joint_trajectory, read_params, servo_speeds
 
@@ -129,3 +130,23 @@ def test_cmaes_starts_at_the_given_values_without_deprecation_warnings():
         study.optimize(lambda t: t.suggest_float("x", 0, 1) + t.suggest_float("y", 0, 1), n_trials=4)
     for t in study.trials[1:]:  # the first trial fixes the search space, sampled independently
         assert abs(t.params["x"] - 0.3) < 0.02 and abs(t.params["y"] - 0.7) < 0.02, t.params
+
+
+def test_cmaes_from_scratch_starts_at_the_centre_of_the_space_not_at_motions_toml(tmp_path, binary):
+    # The experiment's studies start from scratch; a CMA-ES centred on the tuned motions.toml
+    # values would search around them where the other samplers start from nothing. Servos at a
+    # fifth of their speed with `reject`: every trial is told without a simulation.
+    params = {p.name: p for p in read_params(binary, "wolfgang", "back")}
+    for flags, from_scratch in ((["--no-enqueue-current"], True), ([], False)):
+        j = tmp_path / f"{from_scratch}.log"
+        run_cli(["--robot", "wolfgang", "--fall", "back", "--sections", "back", "--sampler", "cmaes",
+                 "--cmaes-sigma", "0.01", "--trials", "5", "--workers", "1", "--seed", "3",
+                 "--speed-factor", "0.2", "--speed-guard", "reject", "--objectives", "ST",
+                 "--storage", str(j), "--study", "s", *flags, *FAST], tmp_path)
+        trials = optuna.load_study(study_name="s", storage=journal(j)).trials
+        assert len(trials) == 5
+        for t in trials[1:]:  # the first is the enqueued values or an independent sample
+            for name, v in t.params.items():
+                p = params[name]
+                start = (p.low + p.high) / 2 if from_scratch else p.value
+                assert abs(v - start) < 0.05 * (p.high - p.low), (from_scratch, t.number, name, v)

@@ -76,7 +76,8 @@ def parser() -> argparse.ArgumentParser:
     p.add_argument("--worker-timeout", type=float, default=None,
                    help="seconds before a silent worker is killed (default 60 + 60 per repetition)")
     p.add_argument("--no-enqueue-current", action="store_true",
-                   help="do not start a new study with the current motions.toml values")
+                   help="start a new study from scratch: no trial of the current motions.toml "
+                        "values, and cmaes centred on the search space instead of on them")
     p.add_argument("--storage", default="upright-studies.journal",
                    help="journal file path (default upright-studies.journal), SQLite file (*.db) or URL "
                         "(sqlite:///f.db, postgresql://user:pw@host/db)")

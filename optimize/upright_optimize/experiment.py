@@ -102,7 +102,8 @@ def run(argv: list[str] | None = None) -> dict:
                                      early_termination=not a.no_early_termination,
                                      max_self_collision_ticks=None if a.max_self_collision_ticks < 0 else a.max_self_collision_ticks,
                                      # From scratch, as in the paper: enqueueing the tuned
-                                     # motions.toml values as trial 0 would make TTS 1.
+                                     # motions.toml values as trial 0 would make TTS 1 (and
+                                     # CMA-ES would search around them).
                                      enqueue_current=False, log=lambda s: None)
                         study = create_study(cfg, storage, name, searched)
                         done = len([t for t in study.trials if t.state.is_finished()])

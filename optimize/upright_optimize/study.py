@@ -69,8 +69,9 @@ def make_sampler(name: str, n_objectives: int, seed: int | None, startup: int | 
     """A sampler. With the speed guard on, trials carry the constraint `speed_violation_s`
     (Trial.set_constraint), which TPE, MOTPE and NSGA-II model; CMA-ES and random ignore it,
     so for them a too-fast trial's value carries a penalty instead (`VIOLATION_PENALTY_PER_S`).
-    CMA-ES starts at `x0` (the current motions.toml values) with step size `sigma0`, a fraction
-    of each parameter's range (Optuna's default when None: 1/6); a small one refines locally."""
+    CMA-ES starts at `x0` (the current motions.toml values; None: the centre of the search
+    space) with step size `sigma0`, a fraction of each parameter's range (Optuna's default when
+    None: 1/6); a small one refines locally."""
     if name == "tpe":
         return optuna.samplers.TPESampler(multivariate=False, seed=seed,
                                           n_startup_trials=10 if startup is None else startup)
@@ -159,8 +160,11 @@ class Config:
 
 
 def create_study(cfg: Config, storage, name: str, searched: list[Param]):
+    # A study from scratch (no seed trial) starts CMA-ES at the centre of the search space, not
+    # at the motions.toml values: otherwise it alone would search around the tuned motion.
+    x0 = {p.name: p.value for p in searched} if cfg.enqueue_current else None
     sampler = make_sampler(cfg.sampler, len(cfg.objectives), cfg.sampler_seed, cfg.startup_trials,
-                           {p.name: p.value for p in searched}, cfg.cmaes_sigma)
+                           x0, cfg.cmaes_sigma)
     n_dir = len(cfg.objectives) if cfg.multi else 1
     created = True
     try:
