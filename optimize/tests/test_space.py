@@ -76,11 +76,14 @@ def test_the_speed_guard_sees_a_leg_jump_inside_a_long_enough_phase():
 def test_the_speed_guard_checks_the_plan_of_the_shipped_front_motion(binary):
     """The plan's leg joints before the engine's limit (`upright trajectory --targets`): the
     shipped Wolfgang front passes at 1x, and a foot_ground phase a third as long does not,
-    though its goals (limited by the engine) never move faster than the servos."""
+    though its goals (limited by the engine) never move faster than the servos. The shipped
+    front passes the phase bound too (the optimizer's tests and users start from it with the
+    default guards)."""
     from upright_optimize import guards
     speeds = servo_speeds("wolfgang")
     planned = joint_trajectory(binary, "wolfgang", "front", {}, targets=True)
     assert not guards.fastest_tick(*planned, speeds).too_fast
+    assert not guards.too_fast(guards.phase_checks(*joint_trajectory(binary, "wolfgang", "front", {}), speeds))
     short = {"front.time_foot_ground_front_s": 0.2}
     tick = guards.fastest_tick(*joint_trajectory(binary, "wolfgang", "front", short, targets=True), speeds)
     assert tick.too_fast and tick.phase == "foot_ground" and guards.is_leg(tick.joint)
@@ -104,15 +107,23 @@ def test_the_speed_guard_bounds_a_move_from_rest_to_rest_across_phases():
     # The knee, phase by phase: 15/8 * 0.2 / 4 = 0.094 s and 15/8 * 1 / 4 = 0.469 s.
     assert checks["a"].joint == "l_knee" and checks["a"].min_duration_s == pytest.approx(0.094, abs=0.005)
     assert checks["b"].joint == "l_knee" and checks["b"].min_duration_s == pytest.approx(0.469, abs=0.005)
-    # The elbow, one move over both: 15/8 * 2 / 4 = 0.94 s of the 1 s. Phase by phase, as if it
-    # rested at the end of a, its 1.88 rad in b would have needed 0.88 s of b's 0.8 s.
+    # The elbow, one move over both. An arm's move needs its travel at the servo's speed:
+    # 2 / 4 = 0.5 s of the 1 s. Phase by phase, as if it rested at the end of a, its 1.88 rad in
+    # b would have needed 0.47 s of b's 0.8 s.
     both = checks["a+b"]
     assert both.joint == "l_elbow" and both.duration_s == pytest.approx(1.0)
-    assert both.min_duration_s == pytest.approx(0.9375, abs=0.01)
+    assert both.min_duration_s == pytest.approx(0.5, abs=0.01)
     assert not guards.too_fast(list(checks.values()))
-    # A servo at 1.5 rad/s cannot make that move in 1 s.
+    # A servo at 1.5 rad/s cannot make that move in 1 s even at full speed (1.33 s).
     slow = guards.too_fast(guards.phase_checks(header, rows, {"l_elbow": 1.5, "l_knee": 4.0}))
     assert [c.phase for c in slow] == ["a+b"]
+    # The same move by a leg joint is bounded by the quintic's peak: 15/8 * 2 / 4 = 0.94 s, and a
+    # servo at 3 rad/s (1.25 s) is too slow for it, where it would do for an arm (0.67 s).
+    leg = ["t_s", "phase", "l_ankle_pitch", "l_knee"]
+    both = {c.phase: c for c in guards.phase_checks(leg, rows, {"l_ankle_pitch": 4.0, "l_knee": 4.0})}["a+b"]
+    assert both.joint == "l_ankle_pitch" and both.min_duration_s == pytest.approx(0.9375, abs=0.01)
+    assert [c.phase for c in guards.too_fast(guards.phase_checks(leg, rows, {"l_ankle_pitch": 3.0, "l_knee": 4.0}))] == ["a+b"]
+    assert not guards.too_fast(guards.phase_checks(header, rows, {"l_elbow": 3.0, "l_knee": 4.0}))
 
 
 def _rest_to_rest(u: float) -> float:

@@ -2,17 +2,23 @@
 self-collisions.
 
 Minimum phase durations. The motions are quintic splines that start and end at rest at their
-limb's keyframes. A joint that moves by Δq between two rests T apart needs a peak speed of at
-least 15/8·|Δq|/T (the rest-to-rest quintic), so the move is too fast when
+limb's keyframes. A joint rests at a phase end where its limb has a keyframe; where it has none
+(the hands between hands_front and torso_45) it moves on through the phase end, and the move
+spans those phases. Δq is the goal's total travel over a move from rest to rest (exact for a
+one-way move, the bound for one that turns back), taken from the joint goals of the sampled
+parameters (`upright trajectory` at the 500 Hz control rate the simulator runs; the arm goals
+depend on the rate), so the bound follows the actual kinematics of the trial instead of a guess
+from the parameter ranges. A move that lasts T is too fast when
 
-    15/8 · |Δq| / T  >  factor · ω_no_load(joint servo).
+    peak · |Δq| / T  >  factor · ω_no_load(joint servo).
 
-A joint rests at a phase end where its limb has a keyframe; where it has none (the hands between
-hands_front and torso_45) it moves on through the phase end, and the move spans those phases.
-Δq is the goal's total travel over the move (exact for a one-way move, the bound for one that
-turns back), taken from the joint goals of the sampled parameters (`upright trajectory` at the
-500 Hz control rate the simulator runs; the arm goals depend on the rate), so the bound follows
-the actual kinematics of the trial instead of a guess from the parameter ranges.
+For the legs and the head, peak = 15/8, the peak speed of the rest-to-rest quintic: the servo
+can follow the plan as planned, and the legs carry and balance the robot. For the arms, peak = 1:
+the servo can make the move at all in that time. An arm's goals already reach it through the
+engine's speed limit (its IK is best effort and jumps, see below), so an arm whose plan asks more
+than its servo's speed moves at that speed and arrives late, as the simulated servo does (its
+torque falls to zero at the no-load speed); what the guard rules out is a move that even the
+servo at full speed cannot finish within its phases.
 
 The legs, tick by tick. The bound above takes each joint's move as a quintic in time, but the
 splines are Cartesian: the IK maps them to joints nonlinearly, and a leg joint can move much
@@ -32,6 +38,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 QUINTIC_PEAK = 15.0 / 8.0
+#: An arm's move needs only its travel at the servo's speed (see the module notes).
+ARM_PEAK = 1.0
 # A joint is at rest at a phase end when its goal moves slower than this fraction of its servo's
 # no-load speed there.
 REST_FRACTION = 0.02
@@ -81,7 +89,7 @@ def phase_checks(header: list[str], rows: list[list], speeds: dict[str, float],
             if k + 1 < len(ends) and _speed(rows, last, j) >= REST_FRACTION * w:
                 continue  # still moving: the move goes on into the next phase
             travel = sum(abs(rows[i + 1][j] - rows[i][j]) for i in range(start, last))
-            need = QUINTIC_PEAK * travel / (factor * w)
+            need = peak(header[j]) * travel / (factor * w)
             key = (first, k)
             if key not in worst or need > worst[key].min_duration_s:
                 name = "+".join(p for p, _ in ends[first:k + 1])
@@ -95,10 +103,20 @@ def too_fast(checks: list[PhaseCheck]) -> list[PhaseCheck]:
 
 
 LEG_JOINT_WORDS = ("hip", "knee", "ankle")
+ARM_JOINT_WORDS = ("shoulder", "elbow")
 
 
 def is_leg(joint: str) -> bool:
     return any(w in joint for w in LEG_JOINT_WORDS)
+
+
+def is_arm(joint: str) -> bool:
+    return any(w in joint for w in ARM_JOINT_WORDS)
+
+
+def peak(joint: str) -> float:
+    """Peak over mean speed that a move of this joint is bounded with."""
+    return ARM_PEAK if is_arm(joint) else QUINTIC_PEAK
 
 
 @dataclass
