@@ -606,9 +606,10 @@ impl<'a, R> Ctx<'a, R> {
         chart: &mut ChartContext<'b, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>,
         y: &Range<f64>,
     ) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
-        // Right end (px) of the last label in each of two rows; a label that would overlap the
-        // one before it goes to the other row.
-        let mut row_end = [i32::MIN / 2; 2];
+        // Right end (px) of the last label in each row; a label goes to the first row where it
+        // does not overlap the one before it (short phases crowd their names), else to the row
+        // that ends first.
+        let mut row_end = [i32::MIN / 2; LABEL_ROWS];
         let right_px = chart.backend_coord(&(self.t.end, y.end)).0;
         for mark in self.marks {
             if let Some(style) = mark.line {
@@ -629,7 +630,9 @@ impl<'a, R> Ctx<'a, R> {
                 0
             };
             let x_px = line_px + dx;
-            let row = usize::from(x_px < row_end[0] + 4 && x_px >= row_end[1] + 4);
+            let row = (0..LABEL_ROWS)
+                .find(|&r| x_px >= row_end[r] + 4)
+                .unwrap_or_else(|| (0..LABEL_ROWS).min_by_key(|&r| row_end[r]).unwrap_or(0));
             row_end[row] = x_px + width;
             let dy = 2 + 16 * row as i32;
             chart.draw_series(std::iter::once(
@@ -715,6 +718,9 @@ fn draw_legend<DB: DrawingBackend>(
     Ok(())
 }
 
+/// Rows of phase names at the top of a panel.
+const LABEL_ROWS: usize = 3;
+
 /// A y range covering `values` with 8 % margin (and room for the phase labels on top).
 fn range(values: impl Iterator<Item = f64>) -> Range<f64> {
     let (lo, hi) = values.fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| {
@@ -724,7 +730,7 @@ fn range(values: impl Iterator<Item = f64>) -> Range<f64> {
         return -1.0..1.0;
     }
     let span = (hi - lo).max(1.0);
-    (lo - 0.08 * span)..(hi + 0.2 * span)
+    (lo - 0.08 * span)..(hi + 0.3 * span)
 }
 
 #[cfg(test)]
