@@ -36,3 +36,20 @@ def test_each_runs_best_trial_is_checked_on_held_out_seeds(tmp_path):
     assert held["stood"] + sum(held["failures"].values()) == 3, held
     table = (out / "table.md").read_text()
     assert "best trial on held-out seeds" in table and f"{held['stood']}/3" in table
+
+
+def test_a_resumed_study_draws_new_trials_not_its_first_ones_again(tmp_path):
+    import optuna
+    from upright_optimize.study import make_storage
+    out = tmp_path / "exp"
+    args = ["--quick", "--out", str(out), "--workers", "1", "--speed-guard", "off", "--falls", "back",
+            "--samplers", "random"]
+    assert experiment.main([*args, "--trials", "3"]) == 0
+    # The same command with more trials resumes the run's study (same name, same sampler seed).
+    assert experiment.main([*args, "--trials", "6"]) == 0
+    storage = make_storage(str(out / "studies.journal"))
+    (summary,) = optuna.get_all_study_summaries(storage)
+    trials = optuna.load_study(study_name=summary.study_name, storage=storage).trials
+    assert len(trials) == 6
+    draws = [tuple(sorted(t.params.items())) for t in trials]
+    assert len(set(draws)) == 6, "the resumed run repeated its first draws"

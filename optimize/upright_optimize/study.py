@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import hashlib
 import os
 import sys
 import time
@@ -159,6 +160,14 @@ class Config:
         return self.sampler in MULTI
 
 
+def resumed_seed(seed: int, n_trials: int) -> int:
+    """The sampler seed of a process that resumes or joins a study of `n_trials` trials
+    started with `seed`: the same for the same study state (a resumed run is reproducible), a
+    different one for every state, so its draws are new."""
+    digest = hashlib.blake2b(f"{seed}:{n_trials}".encode(), digest_size=4).digest()
+    return int.from_bytes(digest, "little")
+
+
 def create_study(cfg: Config, storage, name: str, searched: list[Param]):
     # A study from scratch (no seed trial) starts CMA-ES at the centre of the search space, not
     # at the motions.toml values: otherwise it alone would search around the tuned motion.
@@ -192,6 +201,12 @@ def create_study(cfg: Config, storage, name: str, searched: list[Param]):
                                  "choose another --study name or the study's settings")
         if len(study.directions) != n_dir:
             raise UsageError(f"study {name!r} has {len(study.directions)} objectives, this run {n_dir}")
+        if cfg.sampler_seed is not None:
+            # A seeded sampler would start its random draws over and repeat the study's first
+            # trials (a random sampler exactly; TPE and MOTPE within their start-up).
+            study.sampler = make_sampler(cfg.sampler, len(cfg.objectives),
+                                         resumed_seed(cfg.sampler_seed, len(study.trials)),
+                                         cfg.startup_trials, x0, cfg.cmaes_sigma)
     else:
         for k, v in attrs.items():
             study.set_user_attr(k, v)
