@@ -53,3 +53,23 @@ def test_a_resumed_study_draws_new_trials_not_its_first_ones_again(tmp_path):
     assert len(trials) == 6
     draws = [tuple(sorted(t.params.items())) for t in trials]
     assert len(set(draws)) == 6, "the resumed run repeated its first draws"
+
+
+def test_a_trial_failed_by_an_interruption_is_redone_when_the_run_resumes(tmp_path):
+    import optuna
+    from optuna.trial import TrialState
+    from upright_optimize.study import make_storage
+    out = tmp_path / "exp"
+    args = ["--quick", "--out", str(out), "--workers", "1", "--speed-guard", "off", "--falls", "back",
+            "--samplers", "random", "--trials", "2"]
+    assert experiment.main(args) == 0
+    storage = make_storage(str(out / "studies.journal"))
+    (summary,) = optuna.get_all_study_summaries(storage)
+    study = optuna.load_study(study_name=summary.study_name, storage=storage)
+    # What an interrupted run leaves: a trial told FAIL (the Runner's Ctrl-C handling).
+    study.tell(study.ask(), state=TrialState.FAIL)
+    assert experiment.main(args) == 0
+    states = [t.state for t in study.trials]
+    assert states.count(TrialState.COMPLETE) == 2 and states.count(TrialState.FAIL) == 1
+    assert experiment.main([*args[:-1], "3"]) == 0
+    assert [t.state for t in study.trials].count(TrialState.COMPLETE) == 3

@@ -106,7 +106,9 @@ def run(argv: list[str] | None = None) -> dict:
                                      # CMA-ES would search around them).
                                      enqueue_current=False, log=lambda s: None)
                         study = create_study(cfg, storage, name, searched)
-                        done = len([t for t in study.trials if t.state.is_finished()])
+                        # Counted as TTS counts them: a trial failed by an interruption (or
+                        # a worker that broke) is not one of the run's trials, so it is redone.
+                        done = len(scoring.completed(study.trials))
                         cfg.trials = max(0, trials - done)
                         t0 = time.monotonic()
                         if cfg.trials:
