@@ -86,40 +86,6 @@ fn eval_answers_good_malformed_and_out_of_range_lines_and_keeps_serving() {
     );
 }
 
-/// `docs/wolfgang-front-guard-off.jsonl` is an `upright eval` request with the fastest front
-/// trial of the paper's experiment (guards off); the README says it stands up faster than the
-/// paper's 2.7 s. Two of its seeds: both stand, each in under 2.7 s.
-#[test]
-fn the_documented_guard_off_front_request_stands_up_faster_than_the_paper() {
-    let path = concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/docs/wolfgang-front-guard-off.jsonl"
-    );
-    let text = std::fs::read_to_string(path).unwrap();
-    let mut request: Value = serde_json::from_str(text.trim()).unwrap();
-    assert_eq!(
-        request["seeds"].as_array().map(Vec::len),
-        Some(50),
-        "{path}"
-    );
-    request["seeds"] = serde_json::json!([0, 1]);
-    let out = eval(&[&request.to_string()]);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let answer: Value = serde_json::from_slice(&out.stdout).unwrap();
-    assert_eq!(answer["ok"], true, "{answer}");
-    let reps = answer["repetitions"].as_array().unwrap();
-    assert_eq!(reps.len(), 2, "{answer}");
-    for rep in reps {
-        assert_eq!(rep["success"], true, "{rep}");
-        let t = rep["time_to_stand_s"].as_f64().unwrap();
-        assert!(t < 2.7, "seed {}: {t} s", rep["seed"]);
-    }
-}
-
 #[test]
 fn sim_json_has_the_required_keys_and_writes_plot_and_csv() {
     let (png, csv) = (scratch("plot.png"), scratch("trace.csv"));

@@ -1,7 +1,8 @@
 //! Scenario runs are deterministic: the same robot, parameters and options give bit-identical
 //! traces and outcomes; another seed gives another run. Every robot stands up from front and
 //! back on flat ground; Wolfgang's lower hand pushing off rolls a side fall onto its back;
-//! the outcome reports the legs' IK misses and the bodies that touched; a robot that falls back
+//! the time to stand ends when the robot stands; the outcome reports the legs' IK misses and the
+//! bodies that touched; a robot that falls back
 //! in its squat starts again; a robot standing on terrain comes to rest.
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
 
@@ -82,6 +83,30 @@ fn every_robot_stands_up_from_the_front_and_the_back_on_flat_ground() {
             assert!(out.time_to_stand_s < 5.0, "{robot} {fall:?}: {out:?}");
         }
     }
+}
+
+/// The time to stand ends when the robot stands, not when its trunk stops turning: Wolfgang's
+/// back motion keeps its trunk nearly still through the squat and the slow rise, and the time
+/// is the first tick of the standing stretch that confirmed the success (the motion finished,
+/// the base at standing height), as the daemon's supervisor reports it.
+#[test]
+fn the_time_to_stand_ends_when_the_robot_stands_not_when_its_trunk_stops_turning() {
+    use upright::engine::State;
+    let mut trace = Vec::new();
+    let out = attempt_traced("wolfgang", Fall::Back, Some(&mut trace));
+    assert!(out.success, "{out:?}");
+    let (_, motions) = common::load("wolfgang");
+    let stance_m = motions.params().stance.trunk_height_m;
+    let finished = trace.iter().find(|r| r.state == State::Standing).unwrap();
+    let rise_start = trace.iter().find(|r| r.phase == "rise").unwrap();
+    assert!(rise_start.base_height_m < 0.8 * stance_m, "{rise_start:?}");
+    assert!(out.time_to_stand_s >= finished.t_s, "{out:?} {finished:?}");
+    let at = trace
+        .iter()
+        .find(|r| (r.t_s - out.time_to_stand_s).abs() < 1e-9)
+        .unwrap();
+    assert_eq!(at.state, State::Standing, "{at:?}");
+    assert!(at.base_height_m >= 0.8 * stance_m, "{at:?}");
 }
 
 #[test]

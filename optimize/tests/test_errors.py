@@ -1,11 +1,13 @@
-"""Bad arguments, a missing binary and a broken worker give one clear line and exit 2."""
+"""Bad arguments, a missing binary, a broken worker and a study scored with the earlier time to
+stand give one clear line and exit 2."""
 
 import shutil
 import stat
 
+import optuna
 import pytest
 
-from conftest import FAST, run_cli
+from conftest import FAST, journal, run_cli
 
 
 def err(p) -> str:
@@ -33,6 +35,21 @@ def test_missing_binary(tmp_path):
                 env={"UPRIGHT_BIN": str(tmp_path / "no-such-upright")}, check=False)
     e = err(p)
     assert "upright binary was not found" in e and "cargo build --release" in e
+
+
+def test_a_study_scored_with_the_earlier_time_to_stand_is_not_resumed(tmp_path, binary):
+    # A study as versions before the time rule wrote it: every attribute but "time_to_stand".
+    j = tmp_path / "j.log"
+    first = run_cli(["--robot", "wolfgang", "--fall", "front", "--trials", "1", "--workers", "1",
+                     *FAST, "--storage", str(j), "--study", "s"], tmp_path)
+    assert first.returncode == 0
+    study = optuna.load_study(study_name="s", storage=journal(j))
+    study.set_user_attr("time_to_stand", None)
+    p = run_cli(["--robot", "wolfgang", "--fall", "front", "--trials", "1", "--workers", "1",
+                 *FAST, "--storage", str(j), "--study", "s"], tmp_path, check=False)
+    e = err(p)
+    assert "study 's' was scored with an earlier time to stand" in e and "another --study name" in e
+    assert len(optuna.load_study(study_name="s", storage=journal(j)).trials) == 1
 
 
 def fake_upright(tmp_path, binary, eval_body: str):

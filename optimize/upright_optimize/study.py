@@ -31,6 +31,11 @@ CONSTRAINT_BLIND = {"cmaes", "random"}
 VIOLATION_PENALTY_PER_S = 1000.0
 STAGES = ("trajectory", "stabilizer", "all")
 STABILIZER = "stabilizer"
+#: What the simulator's time to stand (and so T) measures, stored with each study: "standing",
+#: until the robot stands still with its motion finished. Studies without it were scored when
+#: the time ended once the trunk stopped turning, often while the robot still squatted (about
+#: 1 s shorter); their T values are not comparable, so they are not resumed.
+TIME_TO_STAND = "standing"
 
 
 #: Tries to open an SQL storage whose schema another process may be creating at the same time.
@@ -185,9 +190,10 @@ def create_study(cfg: Config, storage, name: str, searched: list[Param]):
         study = optuna.load_study(study_name=name, storage=storage, sampler=sampler)
     except ValueError as e:
         raise UsageError(f"study {name!r}: {e}") from e
+    # "params" last: a joining process waits for it as the sign that the creator is done.
     attrs = {"robot": cfg.robot, "fall": cfg.fall, "objectives": cfg.objectives,
              "multi_objective": cfg.multi, "stage": cfg.stage, "sections": cfg.sections,
-             "params": [p.name for p in searched]}
+             "time_to_stand": TIME_TO_STAND, "params": [p.name for p in searched]}
     old = study.user_attrs
     if not created:
         for _ in range(50):  # the creating process may still be writing the attributes
@@ -195,6 +201,10 @@ def create_study(cfg: Config, storage, name: str, searched: list[Param]):
                 break
             time.sleep(0.1)
             old = study.user_attrs
+        if old.get("time_to_stand") != TIME_TO_STAND:
+            raise UsageError(f"study {name!r} was scored with an earlier time to stand (until the "
+                             "trunk stopped turning, not until the robot stood): its T values do not "
+                             "compare with this version's; start a new study (another --study name)")
         for k, v in attrs.items():
             if k in old and old[k] != v:
                 raise UsageError(f"study {name!r} exists with {k} = {old[k]!r}, not {v!r}: "

@@ -12,8 +12,11 @@
 //!
 //! Success: trunk upright (|fused pitch|, |fused roll| < 20°), base at least 0.8 × the stance
 //! trunk height above the ground, only the soles touching, and angular velocity below
-//! 0.15 rad/s for [`STILL_CONFIRM_S`]. Time to stand: from the command until the angular
-//! velocity dropped below 0.15 rad/s for good, clipped at 10 s. Objectives (paper eq. 5–8):
+//! 0.15 rad/s, with the motion finished, for [`STILL_CONFIRM_S`]. Time to stand: from the
+//! command until the start of that stretch, the robot standing with its motion (the rise
+//! included) finished and its angular velocity below 0.15 rad/s from then on, as the daemon's
+//! supervisor reports it (a trunk that stops turning while the robot still squats has not
+//! stood). Clipped at 10 s. Objectives (paper eq. 5–8):
 //! S = 0 on success else 100; T = 10 × time to stand (s); P = minimal |fused pitch| reached
 //! after the motion started (deg); H = 100 − maximal head height (cm).
 //!
@@ -260,7 +263,8 @@ impl Reason {
 pub struct Outcome {
     /// Whether the robot stood up.
     pub success: bool,
-    /// Time from the command until it was still for good, s (clipped at 10 s).
+    /// Time from the command until it stood still for good, the motion finished, s (clipped at
+    /// 10 s).
     pub time_to_stand_s: f64,
     /// Paper objectives.
     pub objectives: Objectives,
@@ -424,10 +428,8 @@ struct Measure {
     self_collision_ticks: u32,
     /// Bodies in a self-collision at some tick, one bit per body index.
     self_collision_mask: u32,
-    /// Start of the current still-and-upright stretch, s.
+    /// Start of the current standing-still stretch (every success condition holds), s.
     still_since: Option<f64>,
-    /// Start of the current stretch of angular velocity below the threshold, s.
-    calm_since: f64,
     unreachable_since: Option<f64>,
     longest_unreachable_s: f64,
     max_leg_ik_error_m: f64,
@@ -445,7 +447,6 @@ impl Measure {
             self_collision_ticks: 0,
             self_collision_mask: 0,
             still_since: None,
-            calm_since: 0.0,
             unreachable_since: None,
             longest_unreachable_s: 0.0,
             max_leg_ik_error_m: 0.0,
@@ -467,9 +468,6 @@ impl Measure {
         }
         self.min_abs_pitch_rad = self.min_abs_pitch_rad.min(trunk.pitch_rad.abs());
         self.max_head_m = self.max_head_m.max(head_height_m);
-        if omega.norm() >= STILL_RAD_S {
-            self.calm_since = t_s;
-        }
         let upright = trunk.pitch_rad.abs() < UPRIGHT_RAD && trunk.roll_rad.abs() < UPRIGHT_RAD;
         if upright && base_height_m > 0.5 * self.stance_height_m {
             self.has_risen = true;
@@ -559,7 +557,7 @@ impl Measure {
             .collect();
         let success = reason == Reason::Stood;
         let time_to_stand_s = if success {
-            self.calm_since.min(MAX_ATTEMPT_S)
+            self.still_since.unwrap_or(t_end_s).min(MAX_ATTEMPT_S)
         } else {
             MAX_ATTEMPT_S.min(t_end_s.max(MAX_ATTEMPT_S))
         };
