@@ -1,4 +1,5 @@
-"""A worker that dies (here: is killed) mid-trial is restarted and its trial retried, not lost."""
+"""A worker that dies (here: is killed) mid-trial is restarted and its trial retried, not lost;
+a run stopped by SIGTERM leaves no trial RUNNING."""
 
 import os
 import signal
@@ -94,3 +95,25 @@ def test_killed_worker_does_not_lose_its_trial(tmp_path):
     assert all(t.state == optuna.trial.TrialState.COMPLETE for t in trials), [t.state for t in trials]
     retried = [t for t in trials if t.user_attrs.get("attempts") == 2]
     assert len(retried) == 1 and str(killed) in retried[0].user_attrs["worker_errors"][0]
+
+
+def test_sigterm_stops_a_run_with_no_trial_left_running(tmp_path):
+    # A run a shell started in the background ignores SIGINT; SIGTERM is how it is stopped.
+    j = tmp_path / "j.log"
+    p = start_cli(["--robot", "wolfgang", "--fall", "front", "--sampler", "random", "--trials", "20",
+                   "--workers", "1", "--repetitions", "6", "--terrain-cm", "0", "--no-early-termination",
+                   "--speed-guard", "off", "--storage", str(j), "--study", "t"], tmp_path)
+    deadline = time.monotonic() + 60
+    busy = False
+    while not busy and time.monotonic() < deadline:
+        ws = eval_workers(p.pid)
+        busy = bool(ws) and wait_until_busy(ws[0], deadline)
+    assert busy, "no worker simulated a trial"
+    p.send_signal(signal.SIGTERM)
+    out, err = p.communicate(timeout=120)
+    assert p.returncode == 130, err
+    assert "interrupted; running trials were marked failed" in err
+    trials = optuna.load_study(study_name="t", storage=journal(j)).trials
+    assert trials and len(trials) < 20, len(trials)
+    assert not [t.number for t in trials if t.state == optuna.trial.TrialState.RUNNING]
+    assert trials[-1].state == optuna.trial.TrialState.FAIL, trials[-1].state

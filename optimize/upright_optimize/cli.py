@@ -9,6 +9,7 @@ import argparse
 import difflib
 import json
 import os
+import signal
 import sys
 from pathlib import Path
 
@@ -228,8 +229,19 @@ def run(argv: list[str] | None = None) -> dict:
     return out
 
 
+def interrupt_on_sigterm() -> None:
+    """SIGTERM (`kill`, systemd, a batch system) stops a run as Ctrl-C does: the trials in
+    flight are told FAIL, none is left RUNNING. A run started in the background by a shell
+    ignores SIGINT, so this is how such a run is stopped cleanly."""
+    def handler(signum, frame):
+        raise KeyboardInterrupt
+
+    signal.signal(signal.SIGTERM, handler)
+
+
 def main(argv: list[str] | None = None) -> int:
     optuna.logging.set_verbosity(optuna.logging.WARNING)
+    interrupt_on_sigterm()
     try:
         run(argv)
     except UsageError as e:

@@ -27,7 +27,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import optuna  # noqa: E402
 
 from . import plots, scoring  # noqa: E402
-from .cli import default_workers  # noqa: E402
+from .cli import default_workers, interrupt_on_sigterm  # noqa: E402
 from .study import Config, Runner, create_study, make_storage, search_space  # noqa: E402
 from .upright import UsageError, read_params, robot_dir, upright_bin  # noqa: E402
 from .validate import HELD_OUT_SEED_OFFSET, check_seed_count, validate  # noqa: E402
@@ -65,11 +65,16 @@ def parser() -> argparse.ArgumentParser:
 
 def main(argv: list[str] | None = None) -> int:
     optuna.logging.set_verbosity(optuna.logging.WARNING)
+    interrupt_on_sigterm()
     try:
         run(argv)
     except UsageError as e:
         print(f"upright-experiment: error: {e}", file=sys.stderr)
         return 2
+    except KeyboardInterrupt:
+        print("upright-experiment: interrupted; running trials were marked failed, the same "
+              "command resumes", file=sys.stderr)
+        return 130
     return 0
 
 
